@@ -1,0 +1,260 @@
+//! The hull route: convex hulls through parry (`try_convex_hull`), **validated**.
+//!
+//! parry can silently return a wrong hull on structured point sets (parallel or dependent
+//! generators; `shared/DEPENDENCIES.md` measured 365 wrong hulls in 20 000 such sets). Every hull
+//! here is checked: each input point must satisfy each facet inequality within
+//! [`crate::polytope::GEOM_RTOL`] × scale, and the boundary must close up (V − E + F = 2). A hull
+//! that fails is retried on deterministically rotated copies of the points, then by a brute-force
+//! supporting-plane enumeration (O(N⁴), N ≤ [`BRUTE_FORCE_MAX_POINTS`]); if all fail the caller
+//! gets [`PolytopeError::HullFailed`] — never a silently wrong volume.
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use parry3d_f64::math::Vector3 as PVec;
+
+use crate::error::{PolytopeError, finite};
+use crate::polytope::{GEOM_RTOL, Halfspace, Polytope, affine_dim, dedupe};
+
+/// Largest point count for the brute-force fallback.
+pub const BRUTE_FORCE_MAX_POINTS: usize = 160;
+
+/// Which route produced a validated hull.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HullRoute {
+    /// Fewer than 3 dimensions: no 3-D hull needed.
+    Flat,
+    /// parry on the points as given.
+    Parry,
+    /// parry on the `k`-th rotated copy (the first attempt failed validation).
+    ParryRotated(usize),
+    /// Brute-force supporting planes.
+    BruteForce,
+}
+
+/// Diagnostics of [`hull`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HullInfo {
+    /// Route that produced the returned polytope.
+    pub route: HullRoute,
+    /// Number of parry attempts rejected by validation.
+    pub rejected: usize,
+    /// Largest violation (distance outside) of a rejected attempt, 0 if none.
+    pub worst_rejected_violation: f64,
+}
+
+fn rotations() -> [Matrix3<f64>; 3] {
+    [
+        *Rotation3::from_euler_angles(0.3, 0.7, 1.1).matrix(),
+        *Rotation3::from_euler_angles(1.9, 0.2, 2.6).matrix(),
+        *Rotation3::from_euler_angles(0.61, 2.3, 0.37).matrix(),
+    ]
+}
+
+/// Runs parry on `points` and returns the hull's triangle planes if valid, else the violation.
+fn parry_attempt(points: &[Vector3<f64>], tol: f64) -> Result<Vec<Halfspace>, f64> {
+    let pv: Vec<PVec> = points.iter().map(|p| PVec::new(p.x, p.y, p.z)).collect();
+    let Ok((hv, tris)) = parry3d_f64::transformation::try_convex_hull(&pv) else {
+        return Err(f64::INFINITY);
+    };
+    let hv: Vec<Vector3<f64>> = hv.iter().map(|p| Vector3::new(p.x, p.y, p.z)).collect();
+    if hv.is_empty() || tris.is_empty() {
+        return Err(f64::INFINITY);
+    }
+    let c = hv.iter().sum::<Vector3<f64>>() / hv.len() as f64;
+    let mut planes = Vec::with_capacity(tris.len());
+    for t in &tris {
+        let idx = [t[0] as usize, t[1] as usize, t[2] as usize];
+        if idx.iter().any(|&i| i >= hv.len()) {
+            return Err(f64::INFINITY);
+        }
+        let (a, b, cc) = (hv[idx[0]], hv[idx[1]], hv[idx[2]]);
+        let n = (b - a).cross(&(cc - a));
+        let norm = n.norm();
+        if norm <= 0.0 || !norm.is_finite() {
+            continue; // sliver triangle: its plane is carried by neighbours
+        }
+        let mut n = n / norm;
+        let mut off = n.dot(&a);
+        if n.dot(&c) > off {
+            n = -n;
+            off = -off;
+        }
+        planes.push(Halfspace::unit(n, off));
+    }
+    let mut worst: f64 = 0.0;
+    for h in &planes {
+        for p in points {
+            worst = worst.max(h.signed_distance(p));
+        }
+    }
+    if worst > tol { Err(worst) } else { Ok(planes) }
+}
+
+fn brute_force_planes(points: &[Vector3<f64>], tol: f64) -> Vec<Halfspace> {
+    let n = points.len();
+    let mut planes = Vec::new();
+    for i in 0..n {
+        for j in (i + 1)..n {
+            for k in (j + 1)..n {
+                let nrm = (points[j] - points[i]).cross(&(points[k] - points[i]));
+                let len = nrm.norm();
+                if len <= tol * tol.max(1e-300).sqrt() || len == 0.0 {
+                    continue;
+                }
+                let nrm = nrm / len;
+                let off = nrm.dot(&points[i]);
+                let (mut above, mut below) = (false, false);
+                for p in points {
+                    let d = nrm.dot(p) - off;
+                    above |= d > tol;
+                    below |= d < -tol;
+                    if above && below {
+                        break;
+                    }
+                }
+                if !above {
+                    planes.push(Halfspace::unit(nrm, off));
+                } else if !below {
+                    planes.push(Halfspace::unit(-nrm, -off));
+                }
+            }
+        }
+    }
+    planes
+}
+
+/// Validated convex hull of `points`.
+///
+/// # Errors
+/// [`PolytopeError::NonFinite`] for non-finite coordinates; [`PolytopeError::HullFailed`] if
+/// no route produced a valid hull.
+pub fn hull(points: &[Vector3<f64>]) -> Result<(Polytope, HullInfo), PolytopeError> {
+    for p in points {
+        for v in p.iter() {
+            finite("point", *v)?;
+        }
+    }
+    let mut scale: f64 = f64::MIN_POSITIVE;
+    for p in points {
+        scale = scale.max(p.amax());
+    }
+    let tol = GEOM_RTOL * scale;
+    let pts = dedupe(points, tol);
+    let (dim, _) = affine_dim(&pts, tol);
+    let mut info = HullInfo {
+        route: HullRoute::Flat,
+        rejected: 0,
+        worst_rejected_violation: 0.0,
+    };
+    if dim < 3 {
+        return Ok((Polytope::flat(&pts, scale), info));
+    }
+    let try_planes = |planes: Vec<Halfspace>| Polytope::from_vertices_and_halfspaces(&pts, &planes);
+    match parry_attempt(&pts, tol) {
+        Ok(planes) => {
+            if let Ok(p) = try_planes(planes) {
+                info.route = HullRoute::Parry;
+                return Ok((p, info));
+            }
+            info.rejected += 1;
+        }
+        Err(v) => {
+            info.rejected += 1;
+            info.worst_rejected_violation = info.worst_rejected_violation.max(v);
+        }
+    }
+    for (k, r) in rotations().iter().enumerate() {
+        let rp: Vec<Vector3<f64>> = pts.iter().map(|p| r * p).collect();
+        match parry_attempt(&rp, tol) {
+            Ok(planes) => {
+                let rt = r.transpose();
+                let back: Vec<Halfspace> = planes
+                    .iter()
+                    .map(|h| Halfspace::unit(rt * h.normal(), h.offset()))
+                    .collect();
+                if let Ok(p) = try_planes(back) {
+                    info.route = HullRoute::ParryRotated(k);
+                    return Ok((p, info));
+                }
+                info.rejected += 1;
+            }
+            Err(v) => {
+                info.rejected += 1;
+                info.worst_rejected_violation = info.worst_rejected_violation.max(v);
+            }
+        }
+    }
+    if pts.len() <= BRUTE_FORCE_MAX_POINTS {
+        let planes = brute_force_planes(&pts, tol);
+        if let Ok(p) = try_planes(planes) {
+            info.route = HullRoute::BruteForce;
+            return Ok((p, info));
+        }
+    }
+    Err(PolytopeError::HullFailed {
+        max_violation: info.worst_rejected_violation,
+        n_points: pts.len(),
+    })
+}
+
+impl Polytope {
+    /// Validated convex hull of arbitrary points (the hull route, see [`hull`]).
+    ///
+    /// # Errors
+    /// As [`hull`].
+    pub fn from_points(points: &[Vector3<f64>]) -> Result<Polytope, PolytopeError> {
+        hull(points).map(|(p, _)| p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hull_of_cube_corners_plus_interior() {
+        let mut pts = Vec::new();
+        for i in 0..8 {
+            pts.push(Vector3::new(
+                (i & 1) as f64,
+                ((i >> 1) & 1) as f64,
+                ((i >> 2) & 1) as f64,
+            ));
+        }
+        pts.push(Vector3::new(0.5, 0.5, 0.5));
+        pts.push(Vector3::new(0.5, 0.5, 1.0)); // on a face
+        let (p, info) = hull(&pts).expect("hull");
+        assert_ne!(info.route, HullRoute::Flat);
+        assert_eq!(p.vertices().len(), 8);
+        assert_eq!(p.facets().len(), 6);
+        assert!((p.volume() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn brute_force_matches_parry() {
+        let pts: Vec<Vector3<f64>> = (0..30)
+            .map(|k| {
+                let t = k as f64;
+                Vector3::new(
+                    (t * 1.3).sin(),
+                    (t * 2.1).cos(),
+                    (t * 0.7).sin() * (t * 0.3).cos(),
+                )
+            })
+            .collect();
+        let (a, _) = hull(&pts).expect("parry");
+        let b = Polytope::from_vertices_and_halfspaces(&pts, &brute_force_planes(&pts, 1e-12))
+            .expect("brute");
+        assert!((a.volume() - b.volume()).abs() < 1e-12 * a.volume());
+    }
+
+    #[test]
+    fn degenerate_inputs_are_values_or_errors() {
+        assert!(hull(&[]).expect("empty ok").0.is_empty());
+        let flat = [Vector3::zeros(), Vector3::x(), Vector3::y()];
+        assert_eq!(hull(&flat).expect("flat").0.dim(), Some(2));
+        assert!(matches!(
+            hull(&[Vector3::new(f64::NAN, 0.0, 0.0)]),
+            Err(PolytopeError::NonFinite { .. })
+        ));
+    }
+}

@@ -1,0 +1,972 @@
+//! A convex polytope in ℝ³ held in both representations: vertices and facets (outward unit
+//! normal n, offset b, the facet's vertices in counter-clockwise order seen from outside), so
+//! that `P = conv(vertices) = {x : n_f·x ≤ b_f ∀f}`.
+//!
+//! Lower-dimensional polytopes (empty, a point, a segment, a flat polygon) are values of the same
+//! type with [`Polytope::dim`] < 3 and volume 0 — a rank-deficient platform is data, not a crash.
+//!
+//! Construction routes:
+//! - [`Polytope::from_vertices_and_halfspaces`]: the *exact* route for polytopes whose
+//!   H-representation is known in closed form (zonotopes, box slices); the builder keeps the
+//!   points that are vertices (active normals of rank 3) and the half-spaces that are facets
+//!   (≥ 3 non-collinear active vertices), and checks the boundary (V − E + F = 2, each edge in
+//!   exactly two facets);
+//! - [`Polytope::from_points`]: the *hull* route through parry, validated (every input point must
+//!   satisfy every facet within tolerance), see [`crate::hull`].
+//!
+//! Volume by the divergence theorem, `V = ⅓ Σ_f A_f n_f·(x_f − c)`.
+
+use nalgebra::{Matrix3, Vector2, Vector3};
+
+use crate::error::{PolytopeError, finite};
+
+/// Relative tolerance of geometric predicates (on-plane, inside), multiplied by the polytope's
+/// scale (largest vertex norm, at least its diameter). Inputs are products of O(1) trigonometric
+/// terms and ~10² N magnitudes, with rounding ~1e−14 relative: 1e−9 leaves 5 orders of margin.
+pub const GEOM_RTOL: f64 = 1e-9;
+
+/// An oriented plane `{x : n·x = b}` with unit normal; as a half-space it is `{x : n·x ≤ b}`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Halfspace {
+    normal: Vector3<f64>,
+    offset: f64,
+}
+
+impl Halfspace {
+    /// Half-space `{x : a·x ≤ c}`; the normal is normalised (offset scaled accordingly).
+    ///
+    /// # Errors
+    /// [`PolytopeError::NonFinite`] or [`PolytopeError::ZeroNormal`].
+    pub fn new(normal: Vector3<f64>, offset: f64) -> Result<Self, PolytopeError> {
+        for v in normal.iter() {
+            finite("normal", *v)?;
+        }
+        finite("offset", offset)?;
+        let norm = normal.norm();
+        if norm <= f64::MIN_POSITIVE || !norm.is_finite() {
+            return Err(PolytopeError::ZeroNormal { norm });
+        }
+        Ok(Halfspace {
+            normal: normal / norm,
+            offset: offset / norm,
+        })
+    }
+
+    /// Unchecked constructor for internal use with an already unit normal.
+    pub(crate) fn unit(normal: Vector3<f64>, offset: f64) -> Self {
+        Halfspace { normal, offset }
+    }
+
+    /// The hover half-space `{f : f_z ≥ weight}` (§2.6), as `−f_z ≤ −weight`.
+    ///
+    /// # Errors
+    /// [`PolytopeError::NonFinite`] for a non-finite weight.
+    pub fn above(weight: f64) -> Result<Self, PolytopeError> {
+        Halfspace::new(Vector3::new(0.0, 0.0, -1.0), -weight)
+    }
+
+    /// Unit normal n.
+    pub fn normal(&self) -> &Vector3<f64> {
+        &self.normal
+    }
+    /// Offset b.
+    pub fn offset(&self) -> f64 {
+        self.offset
+    }
+    /// Signed distance `n·x − b` (> 0 outside).
+    pub fn signed_distance(&self, x: &Vector3<f64>) -> f64 {
+        self.normal.dot(x) - self.offset
+    }
+    /// The complementary half-space `{x : n·x ≥ b}`.
+    pub fn complement(&self) -> Self {
+        Halfspace {
+            normal: -self.normal,
+            offset: -self.offset,
+        }
+    }
+}
+
+/// A facet: outward unit normal, offset, vertex indices counter-clockwise seen from outside.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Facet {
+    /// Outward unit normal.
+    pub normal: Vector3<f64>,
+    /// Offset b: the facet lies in `n·x = b`.
+    pub offset: f64,
+    /// Indices into [`Polytope::vertices`], counter-clockwise seen from outside.
+    pub vertices: Vec<usize>,
+}
+
+/// A convex polytope in ℝ³ (possibly empty or lower-dimensional).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polytope {
+    dim: Option<usize>,
+    vertices: Vec<Vector3<f64>>,
+    facets: Vec<Facet>,
+    scale: f64,
+}
+
+/// Largest norm of the points and their spread, at least `f64::MIN_POSITIVE`.
+fn scale_of(points: &[Vector3<f64>]) -> f64 {
+    let mut s: f64 = 0.0;
+    for p in points {
+        s = s.max(p.amax());
+    }
+    if let Some(p0) = points.first() {
+        for p in points {
+            s = s.max((p - p0).amax());
+        }
+    }
+    s.max(f64::MIN_POSITIVE)
+}
+
+/// Orthonormal `(u, w)` with `u × w = n` for a unit `n`.
+pub(crate) fn plane_basis(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let a = if n.x.abs() < 0.6 {
+        Vector3::x()
+    } else if n.y.abs() < 0.6 {
+        Vector3::y()
+    } else {
+        Vector3::z()
+    };
+    let u = (a - n * n.dot(&a)).normalize();
+    let w = n.cross(&u);
+    (u, w)
+}
+
+/// Removes points within `tol` (max-norm) of an earlier point; keeps the first of each cluster.
+pub(crate) fn dedupe(points: &[Vector3<f64>], tol: f64) -> Vec<Vector3<f64>> {
+    let mut out: Vec<Vector3<f64>> = Vec::with_capacity(points.len());
+    'outer: for p in points {
+        for q in &out {
+            if (p - q).amax() <= tol {
+                continue 'outer;
+            }
+        }
+        out.push(*p);
+    }
+    out
+}
+
+/// Affine dimension of a point set and, for dimension 2, its plane's unit normal.
+pub(crate) fn affine_dim(points: &[Vector3<f64>], tol: f64) -> (usize, Option<Vector3<f64>>) {
+    let Some(p0) = points.first() else {
+        return (0, None);
+    };
+    // farthest point from p0
+    let mut far = None;
+    let mut dmax = tol;
+    for p in points {
+        let d = (p - p0).norm();
+        if d > dmax {
+            dmax = d;
+            far = Some(*p);
+        }
+    }
+    let Some(p1) = far else {
+        return (0, None);
+    };
+    let e = (p1 - p0).normalize();
+    let mut best = None;
+    let mut hmax = tol;
+    for p in points {
+        let r = p - p0;
+        let h = (r - e * r.dot(&e)).norm();
+        if h > hmax {
+            hmax = h;
+            best = Some(*p);
+        }
+    }
+    let Some(p2) = best else {
+        return (1, None);
+    };
+    let n = e.cross(&(p2 - p0)).normalize();
+    let mut off = 0.0_f64;
+    for p in points {
+        off = off.max((p - p0).dot(&n).abs());
+    }
+    if off > tol { (3, None) } else { (2, Some(n)) }
+}
+
+/// 2-D convex hull (Andrew's monotone chain), counter-clockwise, collinear points dropped.
+pub(crate) fn hull_2d(points: &[Vector2<f64>], tol: f64) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..points.len()).collect();
+    idx.sort_by(|&a, &b| {
+        points[a]
+            .x
+            .total_cmp(&points[b].x)
+            .then(points[a].y.total_cmp(&points[b].y))
+    });
+    if idx.len() <= 2 {
+        return idx;
+    }
+    let cross = |o: usize, a: usize, b: usize| {
+        let oa = points[a] - points[o];
+        let ob = points[b] - points[o];
+        oa.x * ob.y - oa.y * ob.x
+    };
+    let tol2 = tol * tol;
+    let mut lower: Vec<usize> = Vec::new();
+    for &i in &idx {
+        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], i) <= tol2 {
+            lower.pop();
+        }
+        lower.push(i);
+    }
+    let mut upper: Vec<usize> = Vec::new();
+    for &i in idx.iter().rev() {
+        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], i) <= tol2 {
+            upper.pop();
+        }
+        upper.push(i);
+    }
+    lower.pop();
+    upper.pop();
+    lower.extend(upper);
+    lower
+}
+
+impl Polytope {
+    /// The empty polytope.
+    pub fn empty() -> Self {
+        Polytope {
+            dim: None,
+            vertices: Vec::new(),
+            facets: Vec::new(),
+            scale: f64::MIN_POSITIVE,
+        }
+    }
+
+    /// Affine dimension: `None` if empty, else 0..=3.
+    pub fn dim(&self) -> Option<usize> {
+        self.dim
+    }
+    /// `true` for the empty polytope.
+    pub fn is_empty(&self) -> bool {
+        self.dim.is_none()
+    }
+    /// `true` for a full-dimensional polytope (positive volume).
+    pub fn is_solid(&self) -> bool {
+        self.dim == Some(3)
+    }
+    /// Vertices. For a flat polygon they are in counter-clockwise order around its plane's
+    /// normal; for a solid, in no particular order.
+    pub fn vertices(&self) -> &[Vector3<f64>] {
+        &self.vertices
+    }
+    /// Facets (empty unless solid).
+    pub fn facets(&self) -> &[Facet] {
+        &self.facets
+    }
+    /// Geometric scale used by tolerances (largest coordinate magnitude / spread).
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+    /// Absolute tolerance of predicates: `GEOM_RTOL · scale`.
+    pub fn tolerance(&self) -> f64 {
+        GEOM_RTOL * self.scale
+    }
+
+    /// Facet half-spaces `{x : n·x ≤ b}`.
+    pub fn halfspaces(&self) -> impl Iterator<Item = Halfspace> + '_ {
+        self.facets
+            .iter()
+            .map(|f| Halfspace::unit(f.normal, f.offset))
+    }
+
+    /// Exact route: the polytope with vertex candidates `points` and H-representation
+    /// `halfspaces` (which must describe the same set; redundant half-spaces and non-vertex
+    /// points are allowed and dropped).
+    ///
+    /// Lower-dimensional inputs (points spanning < 3 dimensions) give a flat polytope built from
+    /// the points alone.
+    ///
+    /// # Errors
+    /// [`PolytopeError::NonFinite`] for non-finite input, [`PolytopeError::Inconsistent`] if a
+    /// point violates a half-space or the facets found do not close up.
+    pub fn from_vertices_and_halfspaces(
+        points: &[Vector3<f64>],
+        halfspaces: &[Halfspace],
+    ) -> Result<Self, PolytopeError> {
+        for p in points {
+            for v in p.iter() {
+                finite("point", *v)?;
+            }
+        }
+        let scale = scale_of(points);
+        let tol = GEOM_RTOL * scale;
+        let pts = dedupe(points, tol);
+        let (dim, _) = affine_dim(&pts, tol);
+        if pts.is_empty() {
+            return Ok(Polytope::empty());
+        }
+        if dim < 3 {
+            return Ok(Self::flat(&pts, scale));
+        }
+        let mut max_violation: f64 = 0.0;
+        for h in halfspaces {
+            for p in &pts {
+                max_violation = max_violation.max(h.signed_distance(p));
+            }
+        }
+        if max_violation > tol {
+            return Err(PolytopeError::Inconsistent {
+                max_violation,
+                tolerance: tol,
+                euler: 0,
+            });
+        }
+        // Vertex filter: active normals of rank 3.
+        let mut verts = Vec::new();
+        for p in &pts {
+            let mut g = Matrix3::zeros();
+            for h in halfspaces.iter().filter(|h| h.signed_distance(p) >= -tol) {
+                g += h.normal * h.normal.transpose();
+            }
+            let lmin = g.symmetric_eigenvalues().min();
+            if lmin > 1e-12 {
+                verts.push(*p);
+            }
+        }
+        let mut facets: Vec<Facet> = Vec::new();
+        for h in halfspaces {
+            let on: Vec<usize> = (0..verts.len())
+                .filter(|&k| h.signed_distance(&verts[k]) >= -tol)
+                .collect();
+            if on.len() < 3 {
+                continue;
+            }
+            if facets.iter().any(|f| {
+                f.vertices.len() == on.len() && {
+                    let mut a = f.vertices.clone();
+                    a.sort_unstable();
+                    a == on
+                }
+            }) {
+                continue;
+            }
+            if let Some(ordered) = order_facet(&verts, &on, &h.normal, tol) {
+                facets.push(Facet {
+                    normal: h.normal,
+                    offset: h.offset,
+                    vertices: ordered,
+                });
+            }
+        }
+        let p = Polytope {
+            dim: Some(3),
+            vertices: verts,
+            facets,
+            scale,
+        };
+        let euler = p.euler_characteristic();
+        if euler != 2 || !p.edges_manifold() {
+            return Err(PolytopeError::Inconsistent {
+                max_violation,
+                tolerance: tol,
+                euler,
+            });
+        }
+        Ok(p)
+    }
+
+    /// A lower-dimensional polytope from points spanning < 3 dimensions.
+    pub(crate) fn flat(points: &[Vector3<f64>], scale: f64) -> Self {
+        let tol = GEOM_RTOL * scale;
+        let pts = dedupe(points, tol);
+        let (dim, normal) = affine_dim(&pts, tol);
+        match (dim, normal) {
+            _ if pts.is_empty() => Polytope::empty(),
+            (0, _) => Polytope {
+                dim: Some(0),
+                vertices: vec![pts[0]],
+                facets: Vec::new(),
+                scale,
+            },
+            (1, _) => {
+                // extreme pair along the line
+                let p0 = pts[0];
+                let far = pts
+                    .iter()
+                    .copied()
+                    .max_by(|a, b| (a - p0).norm().total_cmp(&(b - p0).norm()))
+                    .unwrap_or(p0);
+                let e = (far - p0).normalize();
+                let (mut lo, mut hi) = (p0, p0);
+                let (mut tlo, mut thi) = (0.0, 0.0);
+                for p in &pts {
+                    let t = (p - p0).dot(&e);
+                    if t < tlo {
+                        tlo = t;
+                        lo = *p;
+                    }
+                    if t > thi {
+                        thi = t;
+                        hi = *p;
+                    }
+                }
+                Polytope {
+                    dim: Some(1),
+                    vertices: vec![lo, hi],
+                    facets: Vec::new(),
+                    scale,
+                }
+            }
+            (2, Some(n)) => {
+                let (u, w) = plane_basis(&n);
+                let p2: Vec<Vector2<f64>> = pts
+                    .iter()
+                    .map(|p| Vector2::new(p.dot(&u), p.dot(&w)))
+                    .collect();
+                let idx = hull_2d(&p2, tol);
+                Polytope {
+                    dim: Some(2),
+                    vertices: idx.iter().map(|&i| pts[i]).collect(),
+                    facets: Vec::new(),
+                    scale,
+                }
+            }
+            _ => Polytope::empty(),
+        }
+    }
+
+    /// Edges as sorted vertex-index pairs (solids: from facet polygons; polygons: the cycle).
+    pub fn edges(&self) -> Vec<(usize, usize)> {
+        let mut e: Vec<(usize, usize)> = Vec::new();
+        match self.dim {
+            Some(3) => {
+                for f in &self.facets {
+                    let k = f.vertices.len();
+                    for i in 0..k {
+                        let a = f.vertices[i];
+                        let b = f.vertices[(i + 1) % k];
+                        e.push((a.min(b), a.max(b)));
+                    }
+                }
+                e.sort_unstable();
+                e.dedup();
+            }
+            Some(2) => {
+                let k = self.vertices.len();
+                for i in 0..k {
+                    let (a, b) = (i, (i + 1) % k);
+                    e.push((a.min(b), a.max(b)));
+                }
+            }
+            Some(1) => e.push((0, 1)),
+            _ => {}
+        }
+        e
+    }
+
+    fn edges_manifold(&self) -> bool {
+        let mut e: Vec<(usize, usize)> = Vec::new();
+        for f in &self.facets {
+            let k = f.vertices.len();
+            for i in 0..k {
+                let a = f.vertices[i];
+                let b = f.vertices[(i + 1) % k];
+                e.push((a.min(b), a.max(b)));
+            }
+        }
+        e.sort_unstable();
+        let mut i = 0;
+        while i < e.len() {
+            let mut j = i;
+            while j < e.len() && e[j] == e[i] {
+                j += 1;
+            }
+            if j - i != 2 {
+                return false;
+            }
+            i = j;
+        }
+        true
+    }
+
+    /// V − E + F of the boundary (2 for every valid solid; 0 for lower-dimensional ones).
+    pub fn euler_characteristic(&self) -> i64 {
+        if self.dim != Some(3) {
+            return 0;
+        }
+        self.vertices.len() as i64 - self.edges().len() as i64 + self.facets.len() as i64
+    }
+
+    /// Centroid of the vertices (a point inside; not the centre of mass).
+    pub fn vertex_centroid(&self) -> Vector3<f64> {
+        if self.vertices.is_empty() {
+            return Vector3::zeros();
+        }
+        self.vertices.iter().sum::<Vector3<f64>>() / self.vertices.len() as f64
+    }
+
+    /// Area of facet `f` (polygon area in its plane).
+    pub fn facet_area(&self, f: &Facet) -> f64 {
+        polygon_area_3d(
+            &f.vertices
+                .iter()
+                .map(|&i| self.vertices[i])
+                .collect::<Vec<_>>(),
+            &f.normal,
+        )
+    }
+
+    /// Volume (0 unless solid): `V = ⅓ Σ_f A_f n_f·(x_f − c)` (divergence theorem).
+    pub fn volume(&self) -> f64 {
+        if self.dim != Some(3) {
+            return 0.0;
+        }
+        let c = self.vertex_centroid();
+        let mut v = 0.0;
+        for f in &self.facets {
+            let h = f.offset - f.normal.dot(&c);
+            v += self.facet_area(f) * h;
+        }
+        v / 3.0
+    }
+
+    /// Boundary area (solids), or the polygon's area (flat polygons, counted once).
+    pub fn surface_area(&self) -> f64 {
+        match self.dim {
+            Some(3) => self.facets.iter().map(|f| self.facet_area(f)).sum(),
+            Some(2) => {
+                let (_, n) = affine_dim(&self.vertices, self.tolerance());
+                n.map_or(0.0, |n| polygon_area_3d(&self.vertices, &n))
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Whether `x` lies in the polytope within `tol` (solids: every facet inequality; flat
+    /// ones: distance to the vertex hull via the plane/segment tests).
+    pub fn contains(&self, x: &Vector3<f64>, tol: f64) -> bool {
+        match self.dim {
+            None => false,
+            Some(3) => self
+                .facets
+                .iter()
+                .all(|f| f.normal.dot(x) - f.offset <= tol),
+            Some(0) => (x - self.vertices[0]).norm() <= tol,
+            Some(1) => {
+                let (a, b) = (self.vertices[0], self.vertices[1]);
+                let d = b - a;
+                let t = ((x - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+                (a + d * t - x).norm() <= tol
+            }
+            Some(_) => {
+                let (_, n) = affine_dim(&self.vertices, self.tolerance());
+                let Some(n) = n else { return false };
+                if (x - self.vertices[0]).dot(&n).abs() > tol {
+                    return false;
+                }
+                let k = self.vertices.len();
+                (0..k).all(|i| {
+                    let a = self.vertices[i];
+                    let b = self.vertices[(i + 1) % k];
+                    let edge_out = (b - a).cross(&n).normalize();
+                    (x - a).dot(&edge_out) <= tol
+                })
+            }
+        }
+    }
+
+    /// Radial function `ρ(d) = max{t ≥ 0 : t d ∈ P}` for a direction `d` (normalised here),
+    /// assuming the origin is in P (as for every force polytope: u = 0 ∈ 𝒰). For a solid,
+    /// `ρ(d) = min_{f : n_f·d > 0} b_f / (n_f·d)`; facets through the origin give 0 in directions
+    /// leaving P. Returns 0 for non-solid polytopes or a zero direction, `+∞` if unbounded.
+    pub fn radial(&self, d: &Vector3<f64>) -> f64 {
+        let norm = d.norm();
+        if self.dim != Some(3) || norm <= 0.0 || !norm.is_finite() {
+            return 0.0;
+        }
+        let d = d / norm;
+        let tol = self.tolerance();
+        let mut rho = f64::INFINITY;
+        for f in &self.facets {
+            let nd = f.normal.dot(&d);
+            if nd > 1e-15 {
+                let b = f.offset.max(0.0);
+                let r = if b <= tol { 0.0 } else { b / nd };
+                rho = rho.min(r);
+            }
+        }
+        rho
+    }
+
+    /// Intersection with the half-space `{x : n·x ≤ b}` (exact: kept vertices plus edge
+    /// crossings, with the half-space added to the H-representation). May be empty or flat.
+    ///
+    /// # Errors
+    /// Only [`PolytopeError::Inconsistent`] on an internal inconsistency, which would be a bug.
+    pub fn clip(&self, h: &Halfspace) -> Result<Polytope, PolytopeError> {
+        let tol = self.tolerance();
+        let mut pts: Vec<Vector3<f64>> = Vec::new();
+        for v in &self.vertices {
+            if h.signed_distance(v) <= tol {
+                pts.push(*v);
+            }
+        }
+        if pts.len() == self.vertices.len() {
+            return Ok(self.clone());
+        }
+        for (a, b) in self.crossing_pairs() {
+            let (pa, pb) = (self.vertices[a], self.vertices[b]);
+            let (da, db) = (h.signed_distance(&pa), h.signed_distance(&pb));
+            if (da < -tol && db > tol) || (da > tol && db < -tol) {
+                let t = da / (da - db);
+                pts.push(pa + (pb - pa) * t);
+            }
+        }
+        if pts.is_empty() {
+            return Ok(Polytope::empty());
+        }
+        if self.dim != Some(3) {
+            return Ok(Polytope::flat(&pts, self.scale));
+        }
+        let mut hs: Vec<Halfspace> = self.halfspaces().collect();
+        hs.push(*h);
+        let (d, _) = affine_dim(&dedupe(&pts, tol), tol);
+        if d < 3 {
+            return Ok(Polytope::flat(&pts, self.scale));
+        }
+        let mut p = Polytope::from_vertices_and_halfspaces(&pts, &hs)?;
+        p.scale = p.scale.max(self.scale);
+        Ok(p)
+    }
+
+    /// Pairs of vertices whose segment may cross a plane: edges for solids and polygons, all
+    /// pairs for segments/points.
+    fn crossing_pairs(&self) -> Vec<(usize, usize)> {
+        self.edges()
+    }
+
+    /// Section by the plane `{x : n·x = b}` (given as a [`Halfspace`]): a convex polygon
+    /// (possibly degenerate or empty), see [`Section`].
+    pub fn section(&self, plane: &Halfspace) -> Section {
+        let tol = self.tolerance();
+        let mut pts: Vec<Vector3<f64>> = Vec::new();
+        for v in &self.vertices {
+            if plane.signed_distance(v).abs() <= tol {
+                pts.push(*v);
+            }
+        }
+        for (a, b) in self.crossing_pairs() {
+            let (pa, pb) = (self.vertices[a], self.vertices[b]);
+            let (da, db) = (plane.signed_distance(&pa), plane.signed_distance(&pb));
+            if (da < -tol && db > tol) || (da > tol && db < -tol) {
+                let t = da / (da - db);
+                pts.push(pa + (pb - pa) * t);
+            }
+        }
+        Section::from_points(*plane, &pts, tol)
+    }
+
+    /// Triangulated boundary (fan per facet) for meshes and plots: `(vertices, triangles)`.
+    pub fn triangles(&self) -> Vec<[usize; 3]> {
+        let mut t = Vec::new();
+        for f in &self.facets {
+            for k in 1..f.vertices.len().saturating_sub(1) {
+                t.push([f.vertices[0], f.vertices[k], f.vertices[k + 1]]);
+            }
+        }
+        t
+    }
+
+    /// Facet polygons as coordinate lists (for plotting).
+    pub fn facet_polygons(&self) -> Vec<Vec<[f64; 3]>> {
+        match self.dim {
+            Some(3) => self
+                .facets
+                .iter()
+                .map(|f| {
+                    f.vertices
+                        .iter()
+                        .map(|&i| {
+                            let v = self.vertices[i];
+                            [v.x, v.y, v.z]
+                        })
+                        .collect()
+                })
+                .collect(),
+            Some(2) => vec![self.vertices.iter().map(|v| [v.x, v.y, v.z]).collect()],
+            _ => Vec::new(),
+        }
+    }
+
+    /// Wavefront OBJ text of the boundary (`v x y z` lines, then `f i j k …` 1-based facet
+    /// polygons). Returns text; writing it is the caller's business (this crate does no IO).
+    pub fn to_obj(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::from("# tiltlab polytope\n");
+        for v in &self.vertices {
+            let _ = writeln!(s, "v {:.17e} {:.17e} {:.17e}", v.x, v.y, v.z);
+        }
+        match self.dim {
+            Some(3) => {
+                for f in &self.facets {
+                    s.push('f');
+                    for i in &f.vertices {
+                        let _ = write!(s, " {}", i + 1);
+                    }
+                    s.push('\n');
+                }
+            }
+            Some(2) => {
+                s.push('f');
+                for i in 0..self.vertices.len() {
+                    let _ = write!(s, " {}", i + 1);
+                }
+                s.push('\n');
+            }
+            _ => {}
+        }
+        s
+    }
+
+    /// Applies `x ↦ R x` for a rotation matrix R (used by tests and the hull retries).
+    pub fn rotated(&self, r: &Matrix3<f64>) -> Polytope {
+        Polytope {
+            dim: self.dim,
+            vertices: self.vertices.iter().map(|v| r * v).collect(),
+            facets: self
+                .facets
+                .iter()
+                .map(|f| Facet {
+                    normal: r * f.normal,
+                    offset: f.offset,
+                    vertices: f.vertices.clone(),
+                })
+                .collect(),
+            scale: self.scale,
+        }
+    }
+}
+
+/// Orders the vertices `on` of a facet with normal `n` counter-clockwise around `n`; `None` if
+/// they are collinear.
+fn order_facet(
+    verts: &[Vector3<f64>],
+    on: &[usize],
+    n: &Vector3<f64>,
+    tol: f64,
+) -> Option<Vec<usize>> {
+    let (u, w) = plane_basis(n);
+    let p2: Vec<Vector2<f64>> = on
+        .iter()
+        .map(|&k| Vector2::new(verts[k].dot(&u), verts[k].dot(&w)))
+        .collect();
+    let hull = hull_2d(&p2, tol);
+    if hull.len() < 3 {
+        return None;
+    }
+    // Every vertex of the facet must be a hull vertex (they are extreme points of P).
+    if hull.len() != on.len() {
+        // keep collinear-dropped ones out; the polygon is still the facet
+    }
+    Some(hull.iter().map(|&i| on[i]).collect())
+}
+
+/// Area of a planar polygon in 3-D with unit normal `n` (absolute value).
+pub(crate) fn polygon_area_3d(poly: &[Vector3<f64>], n: &Vector3<f64>) -> f64 {
+    if poly.len() < 3 {
+        return 0.0;
+    }
+    let o = poly[0];
+    let mut s = Vector3::zeros();
+    for k in 1..poly.len() - 1 {
+        s += (poly[k] - o).cross(&(poly[k + 1] - o));
+    }
+    0.5 * s.dot(n).abs()
+}
+
+/// A plane section of a polytope: a convex polygon in the plane (vertices counter-clockwise
+/// around the plane's normal), possibly a segment, a point, or empty.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Section {
+    plane: Halfspace,
+    vertices: Vec<Vector3<f64>>,
+}
+
+impl Section {
+    fn from_points(plane: Halfspace, pts: &[Vector3<f64>], tol: f64) -> Self {
+        let pts = dedupe(pts, tol);
+        let (u, w) = plane_basis(&plane.normal);
+        let p2: Vec<Vector2<f64>> = pts
+            .iter()
+            .map(|p| Vector2::new(p.dot(&u), p.dot(&w)))
+            .collect();
+        let idx = hull_2d(&p2, tol);
+        Section {
+            plane,
+            vertices: idx.iter().map(|&i| pts[i]).collect(),
+        }
+    }
+
+    /// The cutting plane.
+    pub fn plane(&self) -> &Halfspace {
+        &self.plane
+    }
+    /// Polygon vertices (3-D), counter-clockwise around the plane normal.
+    pub fn vertices(&self) -> &[Vector3<f64>] {
+        &self.vertices
+    }
+    /// `true` if the plane misses the polytope.
+    pub fn is_empty(&self) -> bool {
+        self.vertices.is_empty()
+    }
+    /// Polygon area (0 for degenerate sections).
+    pub fn area(&self) -> f64 {
+        polygon_area_3d(&self.vertices, &self.plane.normal)
+    }
+    /// Vertices as `(x, y)` when the plane is horizontal (`n = ±e₃`), in counter-clockwise
+    /// order seen from above; for other planes, coordinates in the plane basis.
+    pub fn xy(&self) -> Vec<[f64; 2]> {
+        let n = self.plane.normal;
+        let horizontal = n.x.abs() < 1e-12 && n.y.abs() < 1e-12;
+        let mut out: Vec<[f64; 2]> = if horizontal {
+            self.vertices.iter().map(|v| [v.x, v.y]).collect()
+        } else {
+            let (u, w) = plane_basis(&n);
+            self.vertices
+                .iter()
+                .map(|v| [v.dot(&u), v.dot(&w)])
+                .collect()
+        };
+        if horizontal && n.z < 0.0 {
+            out.reverse();
+        }
+        out
+    }
+    /// Inner radius about the plane point `c`: distance from `c` to the nearest polygon edge,
+    /// 0 if `c` is not strictly inside (SPEC-NOTES §2.5; for the hover plane `c = (0, 0, mg)`).
+    pub fn inner_radius(&self, c: &Vector3<f64>) -> f64 {
+        let k = self.vertices.len();
+        if k < 3 {
+            return 0.0;
+        }
+        let n = self.plane.normal;
+        let mut r = f64::INFINITY;
+        for i in 0..k {
+            let a = self.vertices[i];
+            let b = self.vertices[(i + 1) % k];
+            let out = (b - a).cross(&n);
+            let len = out.norm();
+            if len <= 0.0 {
+                continue;
+            }
+            let d = -(c - a).dot(&(out / len));
+            if d <= 0.0 {
+                return 0.0;
+            }
+            r = r.min(d);
+        }
+        if r.is_finite() { r } else { 0.0 }
+    }
+    /// Outer radius about `c`: distance to the farthest vertex (0 if empty).
+    pub fn outer_radius(&self, c: &Vector3<f64>) -> f64 {
+        self.vertices
+            .iter()
+            .map(|v| (v - c).norm())
+            .fold(0.0, f64::max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cube(s: f64) -> Polytope {
+        let mut pts = Vec::new();
+        for i in 0..8 {
+            pts.push(Vector3::new(
+                (i & 1) as f64 * s,
+                ((i >> 1) & 1) as f64 * s,
+                ((i >> 2) & 1) as f64 * s,
+            ));
+        }
+        let mut hs = Vec::new();
+        for k in 0..3 {
+            let mut e = Vector3::zeros();
+            e[k] = 1.0;
+            hs.push(Halfspace::new(e, s).expect("valid"));
+            hs.push(Halfspace::new(-e, 0.0).expect("valid"));
+        }
+        Polytope::from_vertices_and_halfspaces(&pts, &hs).expect("cube")
+    }
+
+    #[test]
+    fn cube_volume_area_euler() {
+        let c = cube(2.0);
+        assert_eq!(c.vertices().len(), 8);
+        assert_eq!(c.facets().len(), 6);
+        assert_eq!(c.euler_characteristic(), 2);
+        assert!((c.volume() - 8.0).abs() < 1e-12);
+        assert!((c.surface_area() - 24.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn clip_and_complement_sum_to_total() {
+        let c = cube(1.0);
+        let h = Halfspace::new(Vector3::new(1.0, 1.0, 1.0), 1.2).expect("valid");
+        let a = c.clip(&h).expect("clip");
+        let b = c.clip(&h.complement()).expect("clip");
+        assert!((a.volume() + b.volume() - 1.0).abs() < 1e-12);
+        // x+y+z ≥ 1.2 in the unit cube: 1 − IrwinHall₃(1.2) with F(s) = (−2s³+9s²−9s+3)/6.
+        let s: f64 = 1.2;
+        let cdf = (-2.0 * s.powi(3) + 9.0 * s * s - 9.0 * s + 3.0) / 6.0;
+        assert!((b.volume() - (1.0 - cdf)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn section_of_cube_is_hexagon() {
+        let c = cube(1.0);
+        let plane = Halfspace::new(Vector3::new(1.0, 1.0, 1.0), 1.5).expect("valid");
+        let s = c.section(&plane);
+        assert_eq!(s.vertices().len(), 6);
+        // regular hexagon with side √2/2: area 3√3/2 · (1/2)
+        let expected = 3.0 * 3f64.sqrt() / 2.0 * 0.5;
+        assert!((s.area() - expected).abs() < 1e-12);
+        let miss = c.section(&Halfspace::new(Vector3::z(), 5.0).expect("valid"));
+        assert!(miss.is_empty() && miss.area() == 0.0);
+    }
+
+    #[test]
+    fn inconsistent_representation_is_error() {
+        let pts = [
+            Vector3::zeros(),
+            Vector3::x(),
+            Vector3::y(),
+            Vector3::z() * 2.0,
+        ];
+        let hs = [Halfspace::new(Vector3::z(), 1.0).expect("valid")];
+        assert!(matches!(
+            Polytope::from_vertices_and_halfspaces(&pts, &hs),
+            Err(PolytopeError::Inconsistent { .. })
+        ));
+    }
+
+    #[test]
+    fn flat_inputs_are_values() {
+        let pts = [
+            Vector3::zeros(),
+            Vector3::x(),
+            Vector3::y(),
+            Vector3::new(1.0, 1.0, 0.0),
+        ];
+        let p = Polytope::from_vertices_and_halfspaces(&pts, &[]).expect("flat");
+        assert_eq!(p.dim(), Some(2));
+        assert_eq!(p.volume(), 0.0);
+        assert!((p.surface_area() - 1.0).abs() < 1e-14);
+        let e = Polytope::from_vertices_and_halfspaces(&[], &[]).expect("empty");
+        assert!(e.is_empty());
+        assert_eq!(e.radial(&Vector3::z()), 0.0);
+    }
+
+    #[test]
+    fn radial_function_of_cube() {
+        let c = cube(1.0);
+        assert!((c.radial(&Vector3::new(1.0, 1.0, 1.0)) - 3f64.sqrt()).abs() < 1e-12);
+        assert!((c.radial(&Vector3::new(1.0, 0.5, 0.0)) - 1.25f64.sqrt()).abs() < 1e-12);
+        assert_eq!(c.radial(&Vector3::new(-1.0, 0.0, 1.0)), 0.0);
+    }
+}

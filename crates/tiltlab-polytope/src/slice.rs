@@ -1,0 +1,311 @@
+//! The zero-moment force polytope `F_B = F(𝒰 ∩ ker M)` (1.18–1.20, §2.4, §3.4) for any n, α, β.
+//!
+//! `𝒰 ∩ ker M` is a slice of the input box `Π_k [0, ū_k]` by the (n − r)-dimensional subspace
+//! ker M (r = rk M). Its vertices are enumerated exactly: a vertex has at least n − r coordinates
+//! at a bound; for every choice of r free coordinates and every assignment of the others to
+//! {0, ū_k}, solve `Aᵀ u = 0` (A: orthonormal basis of Im Mᵀ) for the free ones and keep the
+//! solution if it lies in the box. Stopped rotors (ū_k = 0) are fixed at 0.
+//!
+//! When ker M (restricted to running rotors) is 3-dimensional and F maps it onto ℝ³, F_B has the
+//! exact H-representation `{f : 0 ≤ (B H⁻¹ f)_k ≤ ū_k}` (B a kernel basis, H = F B): the
+//! *exact route*. Otherwise (n ≥ 7: a projection of a higher-dimensional slice) F_B is the
+//! validated hull of the vertex images; a kernel of dimension < 3 gives a flat F_B (volume 0).
+//! For β = 0 and n = 6 this is the parallelepiped H[0, ū]³ of (2.4)–(2.7).
+
+use nalgebra::{DMatrix, Matrix3, Vector3};
+use tiltlab_model::Platform;
+
+use crate::PolytopeError;
+use crate::hull::{HullInfo, hull};
+use crate::polytope::{GEOM_RTOL, Halfspace, Polytope, affine_dim, dedupe};
+
+/// Largest number of box-slice solves allowed (C(n_active, r) · 2^(n_active − r)).
+pub const MAX_SLICE_SOLVES: usize = 5_000_000;
+
+/// How a polytope was built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BuildRoute {
+    /// Exact H-representation with enumerated vertices.
+    Exact,
+    /// Validated hull of enumerated points.
+    Hull(HullInfo),
+    /// Fewer than 3 dimensions (no volume).
+    Flat,
+}
+
+/// The zero-moment polytope with how it was built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZeroMomentPolytope {
+    /// F_B (N).
+    pub polytope: Polytope,
+    /// Route used.
+    pub route: BuildRoute,
+    /// Dimension of ker M restricted to running rotors.
+    pub kernel_dim: usize,
+    /// Vertices of the input slice 𝒰 ∩ ker M (Hz²), one row per vertex.
+    pub input_vertices: Vec<Vec<f64>>,
+}
+
+/// Which construction to use for F_B.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Exact H-representation where it exists (n − r = 3), hull otherwise. The default.
+    #[default]
+    Exact,
+    /// Always the validated parry hull of the vertex images.
+    Hull,
+}
+
+/// Orthonormal bases (row space, kernel) of a 3 × m matrix given by its columns, with the rank
+/// from its singular values.
+#[allow(clippy::type_complexity)]
+fn bases(cols: &[Vector3<f64>]) -> (usize, DMatrix<f64>, DMatrix<f64>) {
+    let m = cols.len();
+    let mat = DMatrix::from_fn(3, m, |i, j| cols[j][i]);
+    let sv = mat.clone().svd(false, false).singular_values;
+    let rank = tiltlab_model::platform::numerical_rank(sv.as_slice());
+    let gram = DMatrix::from_fn(m, m, |i, j| cols[i].dot(&cols[j]));
+    let eig = gram.symmetric_eigen();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+    let a = DMatrix::from_fn(m, rank, |i, j| eig.eigenvectors[(i, order[j])]);
+    let b = DMatrix::from_fn(m, m - rank, |i, j| eig.eigenvectors[(i, order[rank + j])]);
+    (rank, a, b)
+}
+
+fn n_choose_k(n: usize, k: usize) -> usize {
+    if k > n {
+        return 0;
+    }
+    let mut r: usize = 1;
+    for i in 0..k {
+        r = r.saturating_mul(n - i) / (i + 1);
+    }
+    r
+}
+
+/// Vertices of the box slice `{u ∈ Π[0, ū_k] : M u = 0}` (Hz²), exact enumeration.
+///
+/// # Errors
+/// [`PolytopeError::TooLarge`] when the enumeration would exceed [`MAX_SLICE_SOLVES`].
+pub fn box_slice_vertices(platform: &Platform) -> Result<Vec<Vec<f64>>, PolytopeError> {
+    let n = platform.n_rotors();
+    let umax = platform.u_max();
+    let mm = platform.moment_matrix();
+    let active: Vec<usize> = (0..n).filter(|&k| umax[k] > 0.0).collect();
+    let na = active.len();
+    let cols: Vec<Vector3<f64>> = active.iter().map(|&k| mm.column(k).into_owned()).collect();
+    let (r, a, _) = bases(&cols);
+    let solves = n_choose_k(na, r).saturating_mul(1usize << (na - r).min(60));
+    if solves > MAX_SLICE_SOLVES {
+        return Err(PolytopeError::TooLarge {
+            what: "box-slice vertex enumeration",
+            size: solves,
+            max: MAX_SLICE_SOLVES,
+        });
+    }
+    let umax_scale = active.iter().map(|&k| umax[k]).fold(0.0, f64::max);
+    let tol = 1e-10 * umax_scale.max(f64::MIN_POSITIVE);
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    // constraint rows: Aᵀ (r × na); for a free set S: Aᵀ_S u_S = −Aᵀ_rest u_rest
+    let at = a.transpose();
+    let mut free = (0..r).collect::<Vec<usize>>();
+    loop {
+        let sub = DMatrix::from_fn(r, r, |i, j| at[(i, free[j])]);
+        if let Some(lu) = Some(sub.lu()).filter(|lu| lu.is_invertible()) {
+            let rest: Vec<usize> = (0..na).filter(|k| !free.contains(k)).collect();
+            for mask in 0u64..(1u64 << rest.len()) {
+                let mut u = vec![0.0; na];
+                for (bit, &k) in rest.iter().enumerate() {
+                    if mask & (1 << bit) != 0 {
+                        u[k] = umax[active[k]];
+                    }
+                }
+                let rhs = nalgebra::DVector::from_fn(r, |i, _| {
+                    -rest.iter().map(|&k| at[(i, k)] * u[k]).sum::<f64>()
+                });
+                let Some(x) = lu.solve(&rhs) else { continue };
+                let mut ok = true;
+                for (j, &k) in free.iter().enumerate() {
+                    let v = x[j];
+                    if !v.is_finite() || v < -tol || v > umax[active[k]] + tol {
+                        ok = false;
+                        break;
+                    }
+                    u[k] = v.clamp(0.0, umax[active[k]]);
+                }
+                if ok {
+                    let mut full = vec![0.0; n];
+                    for (j, &k) in active.iter().enumerate() {
+                        full[k] = u[j];
+                    }
+                    if !out
+                        .iter()
+                        .any(|v| v.iter().zip(&full).all(|(p, q)| (p - q).abs() <= tol))
+                    {
+                        out.push(full);
+                    }
+                }
+            }
+        }
+        // next combination
+        let mut i = r;
+        loop {
+            if i == 0 {
+                return Ok(out);
+            }
+            i -= 1;
+            if free[i] < na - r + i {
+                free[i] += 1;
+                for j in (i + 1)..r {
+                    free[j] = free[j - 1] + 1;
+                }
+                break;
+            }
+        }
+        if r == 0 {
+            return Ok(out);
+        }
+    }
+}
+
+/// The zero-moment polytope F_B of `platform` by `method`.
+///
+/// # Errors
+/// [`PolytopeError::TooLarge`] for an oversized enumeration, [`PolytopeError::HullFailed`] if
+/// the hull route cannot produce a validated hull.
+pub fn zero_moment_polytope(
+    platform: &Platform,
+    method: Method,
+) -> Result<ZeroMomentPolytope, PolytopeError> {
+    let n = platform.n_rotors();
+    let umax = platform.u_max();
+    let f = platform.force_matrix();
+    let verts = box_slice_vertices(platform)?;
+    let points: Vec<Vector3<f64>> = verts
+        .iter()
+        .map(|u| (0..n).map(|k| f.column(k) * u[k]).sum::<Vector3<f64>>())
+        .collect();
+    let active: Vec<usize> = (0..n).filter(|&k| umax[k] > 0.0).collect();
+    let cols: Vec<Vector3<f64>> = active
+        .iter()
+        .map(|&k| platform.moment_matrix().column(k).into_owned())
+        .collect();
+    let (_, _, b) = bases(&cols);
+    let kernel_dim = b.ncols();
+    let scale = points
+        .iter()
+        .map(|p| p.amax())
+        .fold(f64::MIN_POSITIVE, f64::max);
+    let tol = GEOM_RTOL * scale;
+    let (dim, _) = affine_dim(&dedupe(&points, tol), tol);
+    if dim < 3 {
+        return Ok(ZeroMomentPolytope {
+            polytope: Polytope::flat(&points, scale),
+            route: BuildRoute::Flat,
+            kernel_dim,
+            input_vertices: verts,
+        });
+    }
+    if method == Method::Exact && kernel_dim == 3 {
+        // H = F_active B (3×3), invertible since the image is 3-D.
+        let h = Matrix3::from_fn(|i, j| {
+            active
+                .iter()
+                .enumerate()
+                .map(|(a_idx, &k)| f[(i, k)] * b[(a_idx, j)])
+                .sum::<f64>()
+        });
+        if let Some(hinv) = h.try_inverse() {
+            let mut hs = Vec::with_capacity(2 * active.len());
+            for (a_idx, &k) in active.iter().enumerate() {
+                // row of B H⁻¹
+                let row = Vector3::from_fn(|j, _| {
+                    (0..3).map(|l| b[(a_idx, l)] * hinv[(l, j)]).sum::<f64>()
+                });
+                if let Ok(h1) = Halfspace::new(row, umax[k]) {
+                    hs.push(h1);
+                }
+                if let Ok(h0) = Halfspace::new(-row, 0.0) {
+                    hs.push(h0);
+                }
+            }
+            if let Ok(p) = Polytope::from_vertices_and_halfspaces(&points, &hs) {
+                return Ok(ZeroMomentPolytope {
+                    polytope: p,
+                    route: BuildRoute::Exact,
+                    kernel_dim,
+                    input_vertices: verts,
+                });
+            }
+        }
+    }
+    let (p, info) = hull(&points)?;
+    Ok(ZeroMomentPolytope {
+        polytope: p,
+        route: BuildRoute::Hull(info),
+        kernel_dim,
+        input_vertices: verts,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tiltlab_model::presets;
+
+    #[test]
+    fn beta_zero_hexarotor_is_parallelepiped_2_7() {
+        for deg in [5.0, 25.0, 42.0, 54.5, 71.3, 85.0] {
+            let a = f64::to_radians(deg);
+            let p = presets::table_2_1(a).expect("valid");
+            let zm = zero_moment_polytope(&p, Method::Exact).expect("ok");
+            assert_eq!(zm.route, BuildRoute::Exact);
+            assert_eq!(zm.polytope.vertices().len(), 8);
+            assert_eq!(zm.polytope.facets().len(), 6);
+            let cfu: f64 = 1.5e-3 * 108.0 * 108.0;
+            let v27 = 12.0 * 3f64.sqrt() * cfu.powi(3) * a.cos() * a.sin().powi(2);
+            assert!((zm.polytope.volume() - v27).abs() < 1e-9 * v27, "{deg}");
+        }
+    }
+
+    #[test]
+    fn exact_and_hull_agree_with_dihedral() {
+        for (a, b) in [(0.4, 0.2), (0.9, -0.5), (1.2, 0.8), (2.5, 1.0)] {
+            let p = presets::hexarotor_table_2_1_params(a, b).expect("valid");
+            let e = zero_moment_polytope(&p, Method::Exact).expect("exact");
+            let h = zero_moment_polytope(&p, Method::Hull).expect("hull");
+            let (ve, vh) = (e.polytope.volume(), h.polytope.volume());
+            assert!(
+                (ve - vh).abs() <= 1e-9 * ve.max(1.0),
+                "{a} {b}: {ve} vs {vh}"
+            );
+            // every input vertex has zero moment
+            for u in &e.input_vertices {
+                let (_, tau) = tiltlab_model::dynamics::control_wrench(&p, u).expect("len");
+                assert!(tau.norm() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn stopped_rotor_flattens_hexarotor_zero_moment_polytope() {
+        let p = presets::hexarotor_table_2_1_params(0.5, 0.3).expect("valid");
+        let failed = p.with_stopped_rotor(2).expect("valid");
+        let zm = zero_moment_polytope(&failed, Method::Exact).expect("ok");
+        assert_eq!(zm.kernel_dim, 2);
+        assert_eq!(zm.polytope.volume(), 0.0);
+        for u in &zm.input_vertices {
+            assert_eq!(u[2], 0.0);
+        }
+    }
+
+    #[test]
+    fn octarotor_uses_hull_route() {
+        let p = presets::octarotor(0.6, 0.1).expect("valid");
+        let zm = zero_moment_polytope(&p, Method::Exact).expect("ok");
+        assert_eq!(zm.kernel_dim, 5);
+        assert!(matches!(zm.route, BuildRoute::Hull(_)));
+        assert!(zm.polytope.volume() > 0.0);
+    }
+}
