@@ -129,6 +129,27 @@ mod tests {
         }
     }
 
+    /// Regression: needle- and pancake-shaped polytopes of near-singular platforms (α → 0,
+    /// β → 90°) used to fail with `Inconsistent`/`HullFailed` instead of giving values.
+    #[test]
+    fn near_singular_platforms_give_values() {
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        for a in [1e-3, 1e-5, 1e-6, 1e-7, 1e-9, 1e-12, 0.0] {
+            for b in [0.0, 0.1, half_pi - 1e-9, half_pi] {
+                let p = presets::hexarotor_table_2_1_params(a, b).expect("valid");
+                for m in [Method::Exact, Method::Hull] {
+                    let r = analyze(&p, m).expect("near-singular platforms are values");
+                    assert!(r.v_fb.is_finite() && r.v_fb >= 0.0);
+                }
+            }
+        }
+        // where it is still solid, the closed form holds
+        let p = presets::table_2_1(1e-6).expect("valid");
+        let a = analyze(&p, Method::Exact).expect("ok");
+        let hp = chapter2_params(&p).expect("β = 0");
+        assert!((a.v_fb - closed_form::v_fb(&hp)).abs() < 1e-6 * closed_form::v_fb(&hp));
+    }
+
     #[test]
     fn dihedral_platform_has_no_chapter2_case() {
         let p = presets::hexarotor_table_2_1_params(0.5, 0.1).expect("valid");

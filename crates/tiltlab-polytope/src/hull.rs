@@ -12,7 +12,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use parry3d_f64::math::Vector3 as PVec;
 
 use crate::error::{PolytopeError, finite};
-use crate::polytope::{GEOM_RTOL, Halfspace, Polytope, affine_dim, dedupe};
+use crate::polytope::{FLAT_RTOL, GEOM_RTOL, Halfspace, Polytope, affine_dim, dedupe};
 
 /// Largest point count for the brute-force fallback.
 pub const BRUTE_FORCE_MAX_POINTS: usize = 160;
@@ -139,7 +139,7 @@ pub fn hull(points: &[Vector3<f64>]) -> Result<(Polytope, HullInfo), PolytopeErr
     }
     let tol = GEOM_RTOL * scale;
     let pts = dedupe(points, tol);
-    let (dim, _) = affine_dim(&pts, tol);
+    let (dim, _) = affine_dim(&pts, FLAT_RTOL * scale);
     let mut info = HullInfo {
         route: HullRoute::Flat,
         rejected: 0,

@@ -25,6 +25,13 @@ use crate::error::{PolytopeError, finite};
 /// terms and ~10² N magnitudes, with rounding ~1e−14 relative: 1e−9 leaves 5 orders of margin.
 pub const GEOM_RTOL: f64 = 1e-9;
 
+/// Relative thickness below which a point set counts as flat (lower-dimensional): a polytope
+/// whose extent across some plane is under `FLAT_RTOL · scale` is stored as a polygon (or
+/// segment) with volume 0. The volume so neglected is below `FLAT_RTOL · scale³`. Without this,
+/// needle- or pancake-shaped polytopes of near-singular platforms (α ≈ 0, β ≈ ±90°) have facet
+/// normals too ill-conditioned to intersect reliably.
+pub const FLAT_RTOL: f64 = 1e-7;
+
 /// An oriented plane `{x : n·x = b}` with unit normal; as a half-space it is `{x : n·x ≤ b}`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Halfspace {
@@ -96,6 +103,11 @@ pub struct Facet {
     /// Indices into [`Polytope::vertices`], counter-clockwise seen from outside.
     pub vertices: Vec<usize>,
 }
+
+/// Smallest eigenvalue of Σ n nᵀ over the unit normals active at a point for it to count as a
+/// vertex (three independent normals). Rounding noise is ~1e−16; a needle of relative width w has
+/// vertex eigenvalues ~w², so 1e−14 keeps vertices down to w ≈ 1e−7 = [`FLAT_RTOL`].
+const VERTEX_RANK_TOL: f64 = 1e-14;
 
 /// A convex polytope in ℝ³ (possibly empty or lower-dimensional).
 #[derive(Debug, Clone, PartialEq)]
@@ -296,7 +308,7 @@ impl Polytope {
         let scale = scale_of(points);
         let tol = GEOM_RTOL * scale;
         let pts = dedupe(points, tol);
-        let (dim, _) = affine_dim(&pts, tol);
+        let (dim, _) = affine_dim(&pts, FLAT_RTOL * scale);
         if pts.is_empty() {
             return Ok(Polytope::empty());
         }
@@ -324,7 +336,7 @@ impl Polytope {
                 g += h.normal * h.normal.transpose();
             }
             let lmin = g.symmetric_eigenvalues().min();
-            if lmin > 1e-12 {
+            if lmin > VERTEX_RANK_TOL {
                 verts.push(*p);
             }
         }
@@ -374,7 +386,7 @@ impl Polytope {
     pub(crate) fn flat(points: &[Vector3<f64>], scale: f64) -> Self {
         let tol = GEOM_RTOL * scale;
         let pts = dedupe(points, tol);
-        let (dim, normal) = affine_dim(&pts, tol);
+        let (dim, normal) = affine_dim(&pts, FLAT_RTOL * scale);
         match (dim, normal) {
             _ if pts.is_empty() => Polytope::empty(),
             (0, _) => Polytope {
@@ -530,7 +542,7 @@ impl Polytope {
         match self.dim {
             Some(3) => self.facets.iter().map(|f| self.facet_area(f)).sum(),
             Some(2) => {
-                let (_, n) = affine_dim(&self.vertices, self.tolerance());
+                let (_, n) = affine_dim(&self.vertices, FLAT_RTOL * self.scale);
                 n.map_or(0.0, |n| polygon_area_3d(&self.vertices, &n))
             }
             _ => 0.0,
@@ -554,7 +566,7 @@ impl Polytope {
                 (a + d * t - x).norm() <= tol
             }
             Some(_) => {
-                let (_, n) = affine_dim(&self.vertices, self.tolerance());
+                let (_, n) = affine_dim(&self.vertices, FLAT_RTOL * self.scale);
                 let Some(n) = n else { return false };
                 if (x - self.vertices[0]).dot(&n).abs() > tol {
                     return false;
@@ -625,7 +637,7 @@ impl Polytope {
         }
         let mut hs: Vec<Halfspace> = self.halfspaces().collect();
         hs.push(*h);
-        let (d, _) = affine_dim(&dedupe(&pts, tol), tol);
+        let (d, _) = affine_dim(&dedupe(&pts, tol), FLAT_RTOL * self.scale);
         if d < 3 {
             return Ok(Polytope::flat(&pts, self.scale));
         }

@@ -17,7 +17,7 @@ use tiltlab_model::Platform;
 
 use crate::PolytopeError;
 use crate::hull::{HullInfo, hull};
-use crate::polytope::{GEOM_RTOL, Halfspace, Polytope, affine_dim, dedupe};
+use crate::polytope::{FLAT_RTOL, GEOM_RTOL, Halfspace, Polytope, affine_dim, dedupe};
 
 /// Largest number of box-slice solves allowed (C(n_active, r) · 2^(n_active − r)).
 pub const MAX_SLICE_SOLVES: usize = 5_000_000;
@@ -198,7 +198,7 @@ pub fn zero_moment_polytope(
         .map(|p| p.amax())
         .fold(f64::MIN_POSITIVE, f64::max);
     let tol = GEOM_RTOL * scale;
-    let (dim, _) = affine_dim(&dedupe(&points, tol), tol);
+    let (dim, _) = affine_dim(&dedupe(&points, tol), FLAT_RTOL * scale);
     if dim < 3 {
         return Ok(ZeroMomentPolytope {
             polytope: Polytope::flat(&points, scale),

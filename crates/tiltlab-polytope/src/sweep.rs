@@ -152,3 +152,127 @@ mod tests {
         );
     }
 }
+
+/// A located peak of a gridded field.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Peak {
+    /// α index.
+    pub i_alpha: usize,
+    /// β index.
+    pub i_beta: usize,
+    /// α (rad).
+    pub alpha: f64,
+    /// β (rad).
+    pub beta: f64,
+    /// Field value.
+    pub value: f64,
+}
+
+/// Strict local maxima of a row-major field on `grid` (8-neighbourhood; ties broken by index so
+/// a flat-topped peak counts once; NaN cells are ignored), keeping those at least
+/// `min_prominence_rel · max(field)` above the lowest value on the square ring of radius `ring`
+/// cells around them (which removes ripples). Cells on the grid boundary count when they beat
+/// their in-grid neighbours.
+///
+/// With `alpha_period = Some(T)` and a grid whose α values span exactly one period (last =
+/// first + T, as V_F's α ∈ [0, π]: z_P(α + π) = −z_P(α) leaves every volume unchanged), the
+/// last α column is identified with the first and neighbourhoods wrap around in α, so a peak
+/// on the α = 0 / α = π edge is counted once.
+pub fn local_maxima(
+    grid: &Grid,
+    field: &[f64],
+    ring: usize,
+    min_prominence_rel: f64,
+    alpha_period: Option<f64>,
+) -> Vec<Peak> {
+    let (na, nb) = (grid.alphas.len(), grid.betas.len());
+    if field.len() != na * nb || na == 0 || nb == 0 {
+        return Vec::new();
+    }
+    let periodic = match (alpha_period, grid.alphas.first(), grid.alphas.last()) {
+        (Some(t), Some(a0), Some(a1)) if na > 2 => (a1 - a0 - t).abs() <= 1e-9 * t.abs().max(1.0),
+        _ => false,
+    };
+    // number of distinct α columns
+    let nc = if periodic { na - 1 } else { na };
+    let fmax = field
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
+    let at = |ia: usize, ib: usize| field[ib * na + ia];
+    // neighbour column index, or None off-grid
+    let col = |ia: usize, da: i64| -> Option<usize> {
+        let j = ia as i64 + da;
+        if periodic {
+            Some(j.rem_euclid(nc as i64) as usize)
+        } else if j < 0 || j >= na as i64 {
+            None
+        } else {
+            Some(j as usize)
+        }
+    };
+    let row = |ib: usize, db: i64| -> Option<usize> {
+        let j = ib as i64 + db;
+        (j >= 0 && j < nb as i64).then_some(j as usize)
+    };
+    let mut peaks = Vec::new();
+    for ib in 0..nb {
+        for ia in 0..nc {
+            let v = at(ia, ib);
+            if !v.is_finite() {
+                continue;
+            }
+            let idx = ib * na + ia;
+            let mut is_max = true;
+            'n: for db in -1i64..=1 {
+                for da in -1i64..=1 {
+                    if da == 0 && db == 0 {
+                        continue;
+                    }
+                    let (Some(ja), Some(jb)) = (col(ia, da), row(ib, db)) else {
+                        continue;
+                    };
+                    if ja == ia && jb == ib {
+                        continue;
+                    }
+                    let w = at(ja, jb);
+                    let jdx = jb * na + ja;
+                    if w > v || (w == v && jdx < idx) {
+                        is_max = false;
+                        break 'n;
+                    }
+                }
+            }
+            if !is_max {
+                continue;
+            }
+            let r = ring.max(1) as i64;
+            let mut ring_min = f64::INFINITY;
+            for db in -r..=r {
+                for da in -r..=r {
+                    if da.abs() != r && db.abs() != r {
+                        continue;
+                    }
+                    let (Some(ja), Some(jb)) = (col(ia, da), row(ib, db)) else {
+                        continue;
+                    };
+                    let w = at(ja, jb);
+                    if w.is_finite() {
+                        ring_min = ring_min.min(w);
+                    }
+                }
+            }
+            if !ring_min.is_finite() || v - ring_min >= min_prominence_rel * fmax {
+                peaks.push(Peak {
+                    i_alpha: ia,
+                    i_beta: ib,
+                    alpha: grid.alphas[ia],
+                    beta: grid.betas[ib],
+                    value: v,
+                });
+            }
+        }
+    }
+    peaks
+}
