@@ -28,7 +28,10 @@ fn fig_3_2_has_six_peaks() {
     assert_eq!(p.len(), 6, "{p:?}");
     // symmetric in β ↔ −β
     for (a, b, _) in &p {
-        assert!(p.iter().any(|(a2, b2, _)| (a - a2).abs() < 1e-9 && (b + b2).abs() < 1e-9));
+        assert!(
+            p.iter()
+                .any(|(a2, b2, _)| (a - a2).abs() < 1e-9 && (b + b2).abs() < 1e-9)
+        );
     }
 }
 

@@ -1,20 +1,39 @@
-//! No cell of the Fig 3.2 (V_F) and Fig 3.5 (V_FB) sweeps ends with a wrong volume: on every
-//! cell the validated hull route (parry + validation + fallbacks) agrees with the exact route
-//! (zonotope formula; box-slice H-representation). parry alone silently returns wrong hulls on
-//! some of these structured point sets (`shared/DEPENDENCIES.md`); the count of rejected parry
-//! attempts is printed (run with `--nocapture`) to show the validation at work.
+//! No cell of the Fig 3.2 (V_F) and Fig 3.5 (V_FB) sweeps ends with a wrong volume, on the full
+//! 361 × 361 grids the figures use (α ∈ [0°, 180°], β ∈ [−90°, 90°], 0.5° steps).
+//!
+//! - Fig 3.2: the validated hull route (parry + validation + fallbacks) against the exact
+//!   zonotope formula Σ|det(g_i, g_j, g_k)|.
+//! - Fig 3.5: the validated hull route and the exact route (box-slice vertices + H-rep) against
+//!   an independent third route, Lasserre's pyramid decomposition of the slice's
+//!   H-representation in kernel coordinates, `V_FB = |det H| · vol{ũ : 0 ≤ B ũ ≤ ū}` (facet
+//!   areas by 2-D clipping; no vertices, no hull; B orthonormal keeps it well conditioned where
+//!   H is nearly singular).
+//!
+//! parry alone silently returns wrong hulls on some of these structured point sets
+//! (`shared/DEPENDENCIES.md`); the number of cells where a fallback was needed is printed (run
+//! with `--nocapture`) to show the validation at work.
 
 use tiltlab_model::presets;
 use tiltlab_polytope::hull::HullRoute;
-use tiltlab_polytope::slice::{BuildRoute, Method, zero_moment_polytope};
+use tiltlab_polytope::polytope::hrep_volume;
+use tiltlab_polytope::slice::{BuildRoute, Method, zero_moment_kernel_hrep, zero_moment_polytope};
 use tiltlab_polytope::sweep::{Grid, sweep};
 use tiltlab_polytope::zonotope::{unconstrained_polytope_hull, unconstrained_volume};
 
-const CELLS: usize = 61; // 3° steps over the figures' full domains; the xtask runs 361 × 361
+const CELLS: usize = 361;
+/// Peak volumes of the sweeps (N³): tolerances are relative to the cell's volume, floored at
+/// these, because degenerate cells (all axes coplanar) have formula volumes of ~1e−11 N³ from
+/// rounding and flat hulls.
+const VF_PEAK: f64 = 64_267.0;
+const VFB_PEAK: f64 = 42_846.0;
+
+fn grid() -> Grid {
+    Grid::from_degrees((0.0, 180.0, CELLS), (-90.0, 90.0, CELLS))
+}
 
 #[test]
 fn fig_3_2_every_hull_volume_is_right() {
-    let grid = Grid::from_degrees((0.0, 180.0, CELLS), (-90.0, 90.0, CELLS));
+    let grid = grid();
     let res = sweep(
         &grid,
         |a, b| {
@@ -25,52 +44,78 @@ fn fig_3_2_every_hull_volume_is_right() {
         },
         None,
     );
-    let mut rejected = 0;
+    let mut fallbacks = 0;
     for (i, (exact, hull, route)) in res.iter().enumerate() {
         let (a, b) = grid.cell(i);
-        // relative to the cell's volume, floored at the sweep's peak (64 265 N³): degenerate cells
-        // (all axes coplanar) have a formula volume of ~1e-11 N³ from rounding and a flat hull.
-        let scale = exact.max(64265.0);
         assert!(
-            (exact - hull).abs() <= 1e-9 * scale,
+            (exact - hull).abs() <= 1e-9 * exact.max(VF_PEAK),
             "cell α = {:.1}°, β = {:.1}°: exact {exact}, hull {hull} ({route:?})",
             a.to_degrees(),
             b.to_degrees()
         );
         if !matches!(route, HullRoute::Parry | HullRoute::Flat) {
-            rejected += 1;
+            fallbacks += 1;
         }
     }
-    println!("Fig 3.2 grid: {rejected} of {} cells needed a hull fallback", res.len());
+    println!(
+        "Fig 3.2 grid: {fallbacks} of {} cells needed a hull fallback",
+        res.len()
+    );
 }
 
 #[test]
-fn fig_3_5_every_hull_volume_is_right() {
-    let grid = Grid::from_degrees((0.0, 180.0, CELLS), (-90.0, 90.0, CELLS));
+fn fig_3_5_every_volume_is_right_by_three_routes() {
+    let grid = grid();
     let res = sweep(
         &grid,
         |a, b| {
             let p = presets::hexarotor_table_2_1_params(a, b).expect("valid");
             let e = zero_moment_polytope(&p, Method::Exact).expect("exact");
             let h = zero_moment_polytope(&p, Method::Hull).expect("hull");
-            (e.polytope.volume(), h.polytope.volume(), e.route, h.route)
+            let lasserre =
+                zero_moment_kernel_hrep(&p).map(|(hs, det, r)| det * hrep_volume(&hs, r));
+            (
+                e.polytope.volume(),
+                h.polytope.volume(),
+                lasserre,
+                e.route,
+                h.route,
+            )
         },
         None,
     );
-    let mut fallbacks = 0;
-    for (i, (ve, vh, re, rh)) in res.iter().enumerate() {
+    let (mut fallbacks, mut no_hrep, mut exact_fell_back) = (0, 0, 0);
+    for (i, (ve, vh, vl, re, rh)) in res.iter().enumerate() {
         let (a, b) = grid.cell(i);
-        assert!(
-            (ve - vh).abs() <= 1e-9 * ve.max(42843.0),
-            "cell α = {:.1}°, β = {:.1}°: exact {ve} ({re:?}), hull {vh} ({rh:?})",
+        let tol = 1e-9 * ve.max(VFB_PEAK);
+        let at = format!(
+            "cell α = {:.1}°, β = {:.1}°",
             a.to_degrees(),
             b.to_degrees()
         );
+        assert!(
+            (ve - vh).abs() <= tol,
+            "{at}: exact route {ve} ({re:?}), hull {vh} ({rh:?})"
+        );
+        match vl {
+            Some(vl) => assert!(
+                (ve - vl).abs() <= tol,
+                "{at}: {ve} ({re:?}) vs Lasserre {vl}"
+            ),
+            None => no_hrep += 1,
+        }
         if let BuildRoute::Hull(info) = rh
             && info.route != HullRoute::Parry
         {
             fallbacks += 1;
         }
+        if matches!(re, BuildRoute::Hull(_)) {
+            exact_fell_back += 1;
+        }
     }
-    println!("Fig 3.5 grid: {fallbacks} of {} cells needed a hull fallback", res.len());
+    println!(
+        "Fig 3.5 grid: hull fallbacks on {fallbacks} of {} cells; exact builder fell back to the \
+         hull on {exact_fell_back}; no H-rep (H singular) on {no_hrep}",
+        res.len()
+    );
 }

@@ -12,7 +12,11 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use parry3d_f64::math::Vector3 as PVec;
 
 use crate::error::{PolytopeError, finite};
-use crate::polytope::{FLAT_RTOL, GEOM_RTOL, Halfspace, Polytope, affine_dim, dedupe};
+use crate::polytope::{FLAT_RTOL, GEOM_RTOL, Halfspace, MERGE_RTOL, Polytope, affine_dim, dedupe};
+
+/// Point-merging distances tried in turn (relative to the scale); a hull is accepted at the first
+/// that validates. Merging moves the boundary by at most that distance (≤ 1e−6 relative).
+pub const MERGE_STEPS: [f64; 3] = [MERGE_RTOL, 1e-7, 1e-6];
 
 /// Largest point count for the brute-force fallback.
 pub const BRUTE_FORCE_MAX_POINTS: usize = 160;
@@ -26,6 +30,8 @@ pub enum HullRoute {
     Parry,
     /// parry on the `k`-th rotated copy (the first attempt failed validation).
     ParryRotated(usize),
+    /// parry's triangle mesh used directly as facets (its planes were too close to merge).
+    ParryMesh,
     /// Brute-force supporting planes.
     BruteForce,
 }
@@ -39,6 +45,8 @@ pub struct HullInfo {
     pub rejected: usize,
     /// Largest violation (distance outside) of a rejected attempt, 0 if none.
     pub worst_rejected_violation: f64,
+    /// Point-merging distance (relative to scale) of the accepted attempt.
+    pub merge_rtol: f64,
 }
 
 fn rotations() -> [Matrix3<f64>; 3] {
@@ -49,8 +57,11 @@ fn rotations() -> [Matrix3<f64>; 3] {
     ]
 }
 
-/// Runs parry on `points` and returns the hull's triangle planes if valid, else the violation.
-fn parry_attempt(points: &[Vector3<f64>], tol: f64) -> Result<Vec<Halfspace>, f64> {
+/// A validated parry hull: triangle planes, hull vertices and triangles.
+type ParryHull = (Vec<Halfspace>, Vec<Vector3<f64>>, Vec<[usize; 3]>);
+
+/// Runs parry on `points` and returns the hull if every point is inside it, else the violation.
+fn parry_attempt(points: &[Vector3<f64>], tol: f64) -> Result<ParryHull, f64> {
     let pv: Vec<PVec> = points.iter().map(|p| PVec::new(p.x, p.y, p.z)).collect();
     let Ok((hv, tris)) = parry3d_f64::transformation::try_convex_hull(&pv) else {
         return Err(f64::INFINITY);
@@ -61,11 +72,13 @@ fn parry_attempt(points: &[Vector3<f64>], tol: f64) -> Result<Vec<Halfspace>, f6
     }
     let c = hv.iter().sum::<Vector3<f64>>() / hv.len() as f64;
     let mut planes = Vec::with_capacity(tris.len());
+    let mut tri_idx = Vec::with_capacity(tris.len());
     for t in &tris {
         let idx = [t[0] as usize, t[1] as usize, t[2] as usize];
         if idx.iter().any(|&i| i >= hv.len()) {
             return Err(f64::INFINITY);
         }
+        tri_idx.push(idx);
         let (a, b, cc) = (hv[idx[0]], hv[idx[1]], hv[idx[2]]);
         let n = (b - a).cross(&(cc - a));
         let norm = n.norm();
@@ -86,7 +99,11 @@ fn parry_attempt(points: &[Vector3<f64>], tol: f64) -> Result<Vec<Halfspace>, f6
             worst = worst.max(h.signed_distance(p));
         }
     }
-    if worst > tol { Err(worst) } else { Ok(planes) }
+    if worst > tol {
+        Err(worst)
+    } else {
+        Ok((planes, hv, tri_idx))
+    }
 }
 
 fn brute_force_planes(points: &[Vector3<f64>], tol: f64) -> Vec<Halfspace> {
@@ -133,26 +150,61 @@ pub fn hull(points: &[Vector3<f64>]) -> Result<(Polytope, HullInfo), PolytopeErr
             finite("point", *v)?;
         }
     }
+    // Escalating merge distances: nearly coincident points are the usual cause of failure.
+    let mut last = None;
+    let mut rejected = 0;
+    for merge in MERGE_STEPS {
+        match hull_attempt(points, merge) {
+            Ok((p, mut info)) => {
+                info.rejected += rejected;
+                return Ok((p, info));
+            }
+            Err(e) => {
+                rejected += 4;
+                last = Some(e);
+            }
+        }
+    }
+    Err(last.unwrap_or(PolytopeError::HullFailed {
+        max_violation: f64::INFINITY,
+        n_points: points.len(),
+    }))
+}
+
+fn hull_attempt(
+    points: &[Vector3<f64>],
+    merge_rtol: f64,
+) -> Result<(Polytope, HullInfo), PolytopeError> {
     let mut scale: f64 = f64::MIN_POSITIVE;
     for p in points {
         scale = scale.max(p.amax());
     }
     let tol = GEOM_RTOL * scale;
-    let pts = dedupe(points, tol);
+    // Near-coincident points (closer than MERGE_RTOL · scale) come from nearly degenerate
+    // vertices of box slices; kept apart they create micro-edges whose tolerance-based facet
+    // detection is inconsistent. Merging moves the hull by at most that distance.
+    let pts = dedupe(points, merge_rtol * scale);
     let (dim, _) = affine_dim(&pts, FLAT_RTOL * scale);
     let mut info = HullInfo {
         route: HullRoute::Flat,
         rejected: 0,
         worst_rejected_violation: 0.0,
+        merge_rtol,
     };
     if dim < 3 {
         return Ok((Polytope::flat(&pts, scale), info));
     }
     let try_planes = |planes: Vec<Halfspace>| Polytope::from_vertices_and_halfspaces(&pts, &planes);
     match parry_attempt(&pts, tol) {
-        Ok(planes) => {
+        Ok((planes, hv, tris)) => {
             if let Ok(p) = try_planes(planes) {
                 info.route = HullRoute::Parry;
+                return Ok((p, info));
+            }
+            // parry's mesh contains every point but its planes are too close to each other for
+            // the tolerance-based facet merge: use its triangles as facets directly.
+            if let Ok(p) = Polytope::from_triangles(&hv, &tris, scale) {
+                info.route = HullRoute::ParryMesh;
                 return Ok((p, info));
             }
             info.rejected += 1;
@@ -165,7 +217,7 @@ pub fn hull(points: &[Vector3<f64>]) -> Result<(Polytope, HullInfo), PolytopeErr
     for (k, r) in rotations().iter().enumerate() {
         let rp: Vec<Vector3<f64>> = pts.iter().map(|p| r * p).collect();
         match parry_attempt(&rp, tol) {
-            Ok(planes) => {
+            Ok((planes, hv, tris)) => {
                 let rt = r.transpose();
                 let back: Vec<Halfspace> = planes
                     .iter()
@@ -173,6 +225,11 @@ pub fn hull(points: &[Vector3<f64>]) -> Result<(Polytope, HullInfo), PolytopeErr
                     .collect();
                 if let Ok(p) = try_planes(back) {
                     info.route = HullRoute::ParryRotated(k);
+                    return Ok((p, info));
+                }
+                let hv_back: Vec<Vector3<f64>> = hv.iter().map(|p| rt * p).collect();
+                if let Ok(p) = Polytope::from_triangles(&hv_back, &tris, scale) {
+                    info.route = HullRoute::ParryMesh;
                     return Ok((p, info));
                 }
                 info.rejected += 1;

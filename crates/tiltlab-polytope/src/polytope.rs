@@ -32,6 +32,9 @@ pub const GEOM_RTOL: f64 = 1e-9;
 /// normals too ill-conditioned to intersect reliably.
 pub const FLAT_RTOL: f64 = 1e-7;
 
+/// Relative distance below which the hull route merges input points (see [`crate::hull`]).
+pub const MERGE_RTOL: f64 = 1e-8;
+
 /// An oriented plane `{x : n·x = b}` with unit normal; as a half-space it is `{x : n·x ≤ b}`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Halfspace {
@@ -105,8 +108,10 @@ pub struct Facet {
 }
 
 /// Smallest eigenvalue of Σ n nᵀ over the unit normals active at a point for it to count as a
-/// vertex (three independent normals). Rounding noise is ~1e−16; a needle of relative width w has
-/// vertex eigenvalues ~w², so 1e−14 keeps vertices down to w ≈ 1e−7 = [`FLAT_RTOL`].
+/// vertex (three independent normals), per three active normals (the rounding noise of the sum
+/// grows with its number of terms, ~1e−16 each; redundant supporting planes can put 200 at one
+/// point). A needle of relative width w has vertex eigenvalues ~w², so 1e−14 keeps vertices down
+/// to w ≈ 1e−7 = [`FLAT_RTOL`].
 const VERTEX_RANK_TOL: f64 = 1e-14;
 
 /// A convex polytope in ℝ³ (possibly empty or lower-dimensional).
@@ -332,11 +337,14 @@ impl Polytope {
         let mut verts = Vec::new();
         for p in &pts {
             let mut g = Matrix3::zeros();
+            let mut n_active = 0usize;
             for h in halfspaces.iter().filter(|h| h.signed_distance(p) >= -tol) {
                 g += h.normal * h.normal.transpose();
+                n_active += 1;
             }
             let lmin = g.symmetric_eigenvalues().min();
-            if lmin > VERTEX_RANK_TOL {
+            // the eigenvalue noise grows with the number of summed outer products
+            if lmin > VERTEX_RANK_TOL * n_active.max(3) as f64 / 3.0 {
                 verts.push(*p);
             }
         }
@@ -376,6 +384,64 @@ impl Polytope {
             return Err(PolytopeError::Inconsistent {
                 max_violation,
                 tolerance: tol,
+                euler,
+            });
+        }
+        Ok(p)
+    }
+
+    /// A solid from a closed triangle mesh (e.g. a validated parry hull): each triangle becomes
+    /// a facet, oriented outward, coplanar neighbours are not merged. Checks V − E + F = 2 and
+    /// that every edge joins exactly two triangles.
+    ///
+    /// # Errors
+    /// [`PolytopeError::Inconsistent`] if the mesh is not a closed 2-manifold.
+    pub(crate) fn from_triangles(
+        vertices: &[Vector3<f64>],
+        triangles: &[[usize; 3]],
+        scale: f64,
+    ) -> Result<Self, PolytopeError> {
+        let n = vertices.len();
+        let c = if n > 0 {
+            vertices.iter().sum::<Vector3<f64>>() / n as f64
+        } else {
+            Vector3::zeros()
+        };
+        let mut facets = Vec::with_capacity(triangles.len());
+        for t in triangles {
+            if t.iter().any(|&i| i >= n) {
+                continue;
+            }
+            let (a, b, cc) = (vertices[t[0]], vertices[t[1]], vertices[t[2]]);
+            let nrm = (b - a).cross(&(cc - a));
+            let len = nrm.norm();
+            let (normal, verts) = if len > 0.0 {
+                let nn = nrm / len;
+                if nn.dot(&(a - c)) >= 0.0 {
+                    (nn, vec![t[0], t[1], t[2]])
+                } else {
+                    (-nn, vec![t[0], t[2], t[1]])
+                }
+            } else {
+                (Vector3::z(), vec![t[0], t[1], t[2]])
+            };
+            facets.push(Facet {
+                normal,
+                offset: normal.dot(&a),
+                vertices: verts,
+            });
+        }
+        let p = Polytope {
+            dim: Some(3),
+            vertices: vertices.to_vec(),
+            facets,
+            scale,
+        };
+        let euler = p.euler_characteristic();
+        if euler != 2 || !p.edges_manifold() || p.volume() <= 0.0 {
+            return Err(PolytopeError::Inconsistent {
+                max_violation: 0.0,
+                tolerance: GEOM_RTOL * scale,
                 euler,
             });
         }
@@ -883,6 +949,73 @@ impl Section {
     }
 }
 
+/// Volume of the bounded H-polytope `{x : n_i·x ≤ b_i}` by an independent route (Lasserre's
+/// pyramid decomposition): `V = ⅓ Σ_i b_i A_i`, where A_i is the area of facet i, obtained by
+/// clipping a square of half-side `2·radius` in the plane `n_i·x = b_i` with every other
+/// half-space (Sutherland–Hodgman in the plane). No vertex enumeration and no hull: a
+/// cross-check for the hull and exact routes. `radius` must bound `|x|` over the polytope.
+/// Duplicate half-spaces (same plane to 1e−9 in direction and 1e−8 · radius in offset: the
+/// H-representations tiltlab builds carry rounding noise ~1e−10 relative) count once; two
+/// near-coincident planes must not both contribute, since their facets would overlap.
+pub fn hrep_volume(halfspaces: &[Halfspace], radius: f64) -> f64 {
+    let r = 2.0 * radius;
+    let mut v = 0.0;
+    'facets: for (i, hi) in halfspaces.iter().enumerate() {
+        let n = hi.normal;
+        let c = n * hi.offset;
+        let (u, w) = plane_basis(&n);
+        let mut poly: Vec<Vector2<f64>> = vec![
+            Vector2::new(-r, -r),
+            Vector2::new(r, -r),
+            Vector2::new(r, r),
+            Vector2::new(-r, r),
+        ];
+        for (j, hj) in halfspaces.iter().enumerate() {
+            if j == i {
+                continue;
+            }
+            let same_dir = hj.normal.dot(&n) > 1.0 - 1e-9;
+            if same_dir && (hj.offset - hi.offset).abs() <= 1e-8 * radius.max(1.0) {
+                if j < i {
+                    continue 'facets; // the same facet, counted at j
+                }
+                continue;
+            }
+            // (n_j·u) s + (n_j·w) t ≤ b_j − n_j·c
+            let (a, b, k) = (
+                hj.normal.dot(&u),
+                hj.normal.dot(&w),
+                hj.offset - hj.normal.dot(&c),
+            );
+            let inside = |p: &Vector2<f64>| a * p.x + b * p.y - k;
+            let mut out = Vec::with_capacity(poly.len() + 2);
+            for m in 0..poly.len() {
+                let p = poly[m];
+                let q = poly[(m + 1) % poly.len()];
+                let (dp, dq) = (inside(&p), inside(&q));
+                if dp <= 0.0 {
+                    out.push(p);
+                }
+                if (dp < 0.0 && dq > 0.0) || (dp > 0.0 && dq < 0.0) {
+                    out.push(p + (q - p) * (dp / (dp - dq)));
+                }
+            }
+            poly = out;
+            if poly.len() < 3 {
+                continue 'facets;
+            }
+        }
+        let mut area = 0.0;
+        for m in 0..poly.len() {
+            let p = poly[m];
+            let q = poly[(m + 1) % poly.len()];
+            area += p.x * q.y - q.x * p.y;
+        }
+        v += hi.offset * 0.5 * area.abs();
+    }
+    v / 3.0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -972,6 +1105,15 @@ mod tests {
         let e = Polytope::from_vertices_and_halfspaces(&[], &[]).expect("empty");
         assert!(e.is_empty());
         assert_eq!(e.radial(&Vector3::z()), 0.0);
+    }
+
+    #[test]
+    fn hrep_volume_of_cube_with_duplicate_and_redundant_planes() {
+        let c = cube(2.0);
+        let mut hs: Vec<Halfspace> = c.halfspaces().collect();
+        hs.push(hs[0]);
+        hs.push(Halfspace::new(Vector3::new(1.0, 1.0, 1.0), 100.0).expect("valid"));
+        assert!((hrep_volume(&hs, 4.0) - 8.0).abs() < 1e-12);
     }
 
     #[test]

@@ -61,6 +61,9 @@ pub enum Method {
 #[allow(clippy::type_complexity)]
 fn bases(cols: &[Vector3<f64>]) -> (usize, DMatrix<f64>, DMatrix<f64>) {
     let m = cols.len();
+    if m == 0 {
+        return (0, DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
+    }
     let mat = DMatrix::from_fn(3, m, |i, j| cols[j][i]);
     let sv = mat.clone().svd(false, false).singular_values;
     let rank = tiltlab_model::platform::numerical_rank(sv.as_slice());
@@ -94,6 +97,10 @@ pub fn box_slice_vertices(platform: &Platform) -> Result<Vec<Vec<f64>>, Polytope
     let mm = platform.moment_matrix();
     let active: Vec<usize> = (0..n).filter(|&k| umax[k] > 0.0).collect();
     let na = active.len();
+    if na == 0 {
+        // every rotor stopped: the slice is the single point u = 0
+        return Ok(vec![vec![0.0; n]]);
+    }
     let cols: Vec<Vector3<f64>> = active.iter().map(|&k| mm.column(k).into_owned()).collect();
     let (r, a, _) = bases(&cols);
     let solves = n_choose_k(na, r).saturating_mul(1usize << (na - r).min(60));
@@ -169,6 +176,86 @@ pub fn box_slice_vertices(platform: &Platform) -> Result<Vec<Vec<f64>>, Polytope
     }
 }
 
+/// The exact H-representation `{f : 0 ≤ (B H⁻¹ f)_k ≤ ū_k}` of F_B (running rotors k), when
+/// ker M restricted to the running rotors is 3-dimensional and H = F B is invertible; `None`
+/// otherwise (n ≥ 7, a stopped rotor on a hexarotor, α = 0, …).
+pub fn zero_moment_hrep(platform: &Platform) -> Option<Vec<Halfspace>> {
+    let n = platform.n_rotors();
+    let umax = platform.u_max();
+    let f = platform.force_matrix();
+    let active: Vec<usize> = (0..n).filter(|&k| umax[k] > 0.0).collect();
+    if active.is_empty() {
+        return None;
+    }
+    let cols: Vec<Vector3<f64>> = active
+        .iter()
+        .map(|&k| platform.moment_matrix().column(k).into_owned())
+        .collect();
+    let (_, _, b) = bases(&cols);
+    if b.ncols() != 3 {
+        return None;
+    }
+    let h = Matrix3::from_fn(|i, j| {
+        active
+            .iter()
+            .enumerate()
+            .map(|(a_idx, &k)| f[(i, k)] * b[(a_idx, j)])
+            .sum::<f64>()
+    });
+    let hinv = h.try_inverse()?;
+    let mut hs = Vec::with_capacity(2 * active.len());
+    for (a_idx, &k) in active.iter().enumerate() {
+        // row of B H⁻¹
+        let row =
+            Vector3::from_fn(|j, _| (0..3).map(|l| b[(a_idx, l)] * hinv[(l, j)]).sum::<f64>());
+        hs.push(Halfspace::new(row, umax[k]).ok()?);
+        hs.push(Halfspace::new(-row, 0.0).ok()?);
+    }
+    Some(hs)
+}
+
+/// The box slice in kernel coordinates, `S = {ũ ∈ ℝ³ : 0 ≤ (B ũ)_k ≤ ū_k}` (B an orthonormal
+/// basis of ker M over the running rotors), with `|det H|` (H = F B), so that
+/// `V_FB = |det H| · vol(S)`; `None` unless the kernel is 3-dimensional. B's rows are well
+/// conditioned even where H is nearly singular, which makes this the H-representation to use
+/// for an independent volume (`polytope::hrep_volume`). Also returns a bound on |ũ| (Hz²).
+pub fn zero_moment_kernel_hrep(platform: &Platform) -> Option<(Vec<Halfspace>, f64, f64)> {
+    let n = platform.n_rotors();
+    let umax = platform.u_max();
+    let f = platform.force_matrix();
+    let active: Vec<usize> = (0..n).filter(|&k| umax[k] > 0.0).collect();
+    if active.is_empty() {
+        return None;
+    }
+    let cols: Vec<Vector3<f64>> = active
+        .iter()
+        .map(|&k| platform.moment_matrix().column(k).into_owned())
+        .collect();
+    let (_, _, b) = bases(&cols);
+    if b.ncols() != 3 {
+        return None;
+    }
+    let h = Matrix3::from_fn(|i, j| {
+        active
+            .iter()
+            .enumerate()
+            .map(|(a_idx, &k)| f[(i, k)] * b[(a_idx, j)])
+            .sum::<f64>()
+    });
+    let mut hs = Vec::with_capacity(2 * active.len());
+    let mut r2 = 0.0;
+    for (a_idx, &k) in active.iter().enumerate() {
+        let row = Vector3::new(b[(a_idx, 0)], b[(a_idx, 1)], b[(a_idx, 2)]);
+        r2 += umax[k] * umax[k];
+        if row.norm() < 1e-12 {
+            continue; // (B ũ)_k ≡ 0: the bound holds everywhere
+        }
+        hs.push(Halfspace::new(row, umax[k]).ok()?);
+        hs.push(Halfspace::new(-row, 0.0).ok()?);
+    }
+    Some((hs, h.determinant().abs(), r2.sqrt()))
+}
+
 /// The zero-moment polytope F_B of `platform` by `method`.
 ///
 /// # Errors
@@ -207,38 +294,17 @@ pub fn zero_moment_polytope(
             input_vertices: verts,
         });
     }
-    if method == Method::Exact && kernel_dim == 3 {
-        // H = F_active B (3×3), invertible since the image is 3-D.
-        let h = Matrix3::from_fn(|i, j| {
-            active
-                .iter()
-                .enumerate()
-                .map(|(a_idx, &k)| f[(i, k)] * b[(a_idx, j)])
-                .sum::<f64>()
+    if method == Method::Exact
+        && kernel_dim == 3
+        && let Some(hs) = zero_moment_hrep(platform)
+        && let Ok(p) = Polytope::from_vertices_and_halfspaces(&points, &hs)
+    {
+        return Ok(ZeroMomentPolytope {
+            polytope: p,
+            route: BuildRoute::Exact,
+            kernel_dim,
+            input_vertices: verts,
         });
-        if let Some(hinv) = h.try_inverse() {
-            let mut hs = Vec::with_capacity(2 * active.len());
-            for (a_idx, &k) in active.iter().enumerate() {
-                // row of B H⁻¹
-                let row = Vector3::from_fn(|j, _| {
-                    (0..3).map(|l| b[(a_idx, l)] * hinv[(l, j)]).sum::<f64>()
-                });
-                if let Ok(h1) = Halfspace::new(row, umax[k]) {
-                    hs.push(h1);
-                }
-                if let Ok(h0) = Halfspace::new(-row, 0.0) {
-                    hs.push(h0);
-                }
-            }
-            if let Ok(p) = Polytope::from_vertices_and_halfspaces(&points, &hs) {
-                return Ok(ZeroMomentPolytope {
-                    polytope: p,
-                    route: BuildRoute::Exact,
-                    kernel_dim,
-                    input_vertices: verts,
-                });
-            }
-        }
     }
     let (p, info) = hull(&points)?;
     Ok(ZeroMomentPolytope {
@@ -298,6 +364,26 @@ mod tests {
         for u in &zm.input_vertices {
             assert_eq!(u[2], 0.0);
         }
+    }
+
+    /// Regression: with every rotor stopped (ū = 0) the kernel basis came from an SVD of an
+    /// empty matrix, which panics in nalgebra.
+    #[test]
+    fn all_rotors_stopped_is_a_point() {
+        let p = tiltlab_model::Platform::builder(6)
+            .cant(0.5)
+            .arm_length(0.4)
+            .c_f(1e-3)
+            .c_tau(1e-5)
+            .u_max(0.0)
+            .mass(1.0)
+            .build()
+            .expect("valid");
+        let zm = zero_moment_polytope(&p, Method::Exact).expect("a value");
+        assert_eq!(zm.polytope.dim(), Some(0));
+        assert_eq!(zm.polytope.volume(), 0.0);
+        let a = crate::analyze(&p, Method::Hull).expect("a value");
+        assert_eq!((a.v_f, a.v_fb, a.tilt_best_deg), (0.0, 0.0, None));
     }
 
     #[test]

@@ -1,0 +1,340 @@
+//! Command-line definitions (clap derive) and value parsers.
+//!
+//! Every numeric option is checked by its parser (finite numbers, well-formed ranges, positive
+//! counts), so malformed input is a clap usage error (exit code 2) before any work starts.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use tiltlab_polytope::{Method, Metric};
+
+/// Force-polytope analysis of star-shaped tilted multirotors (cant α, dihedral β).
+///
+/// Units: angles in degrees on the command line, forces in N, areas in N², volumes in N³,
+/// inputs (squared rotor spin rates) in Hz², mass in kg, gravity in m/s², lengths in m.
+#[derive(Debug, Parser)]
+#[command(name = "tiltlab", version, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Analyze one platform: V_F, V_FB, hover section, extra-hovering volume, dome, max tilt.
+    ///
+    /// Example: `tiltlab analyze --alpha-deg 42 --json`
+    Analyze(AnalyzeArgs),
+    /// Sweep an (α, β) grid in parallel and write the chosen metrics to a CSV file.
+    ///
+    /// One row per cell, in grid order (β slow, α fast), columns `alpha_deg,beta_deg,<metrics>`.
+    /// Metrics that are undefined at a cell (an infeasible hover tilt) are written as `NaN`, so
+    /// numeric readers parse every field.
+    ///
+    /// Example: `tiltlab sweep --alpha-deg 0:180:361 --beta-deg=-90:90:361 --metrics v_f --out vf.csv`
+    Sweep(SweepArgs),
+    /// Export the mesh of the zero-moment polytope F_B or of the unconstrained polytope F𝒰 as
+    /// Wavefront OBJ (vertex coordinates in N, one polygon per facet).
+    ///
+    /// Example: `tiltlab obj --alpha-deg 42 --polytope zero-moment --out fb.obj`
+    Obj(ObjArgs),
+}
+
+/// Reference platform whose constants the options override.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Preset {
+    /// Thesis Table 2.1: m = 3.5 kg, ℓ = 0.385 m, c_f = 1.5e-3 N/Hz², c_τ = 4.59e-5 N·m/Hz²,
+    /// ū = 108² Hz², g = 9.81 m/s².
+    #[value(name = "table-2-1")]
+    Table21,
+}
+
+impl Preset {
+    /// The name used on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Table21 => "table-2-1",
+        }
+    }
+}
+
+/// How F_B (and F𝒰 where needed) is built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Exact H-representation where it exists (hull otherwise); V_F by the zonotope formula.
+    Exact,
+    /// Always the validated convex hull of the vertex images.
+    Hull,
+}
+
+impl MethodArg {
+    /// The library method.
+    pub fn method(self) -> Method {
+        match self {
+            MethodArg::Exact => Method::Exact,
+            MethodArg::Hull => Method::Hull,
+        }
+    }
+    /// The name used on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            MethodArg::Exact => "exact",
+            MethodArg::Hull => "hull",
+        }
+    }
+}
+
+/// Platform options shared by every subcommand.
+#[derive(Debug, Clone, Args)]
+#[command(next_help_heading = "Platform")]
+pub struct PlatformArgs {
+    /// Number of rotors n (3..=16).
+    #[arg(long, value_name = "N", default_value_t = 6)]
+    pub rotors: usize,
+    /// Reference platform supplying the constants below.
+    #[arg(long, value_enum, default_value_t = Preset::Table21)]
+    pub preset: Preset,
+    /// Total mass m (kg), > 0 (default: the preset's).
+    #[arg(long, value_name = "KG", allow_negative_numbers = true,
+          value_parser = finite_f64)]
+    pub mass: Option<f64>,
+    /// Gravity g (m/s²), > 0 (default: the preset's).
+    #[arg(long, value_name = "G", allow_negative_numbers = true,
+          value_parser = finite_f64)]
+    pub gravity: Option<f64>,
+    /// Input bound ū = ω_max² (Hz²), > 0 (default: the preset's, 108² = 11664).
+    #[arg(long, value_name = "U", allow_negative_numbers = true,
+          value_parser = finite_f64)]
+    pub umax: Option<f64>,
+    /// Arm length ℓ (m), > 0 (default: the preset's).
+    #[arg(long, value_name = "M", allow_negative_numbers = true,
+          value_parser = finite_f64)]
+    pub arm_length: Option<f64>,
+    /// Thrust coefficient c_f (N/Hz²), > 0 (default: the preset's).
+    #[arg(long, value_name = "CF", allow_negative_numbers = true,
+          value_parser = finite_f64)]
+    pub cf: Option<f64>,
+    /// Drag-moment coefficient c_τ (N·m/Hz²), ≥ 0 (default: the preset's).
+    #[arg(long, value_name = "CTAU", allow_negative_numbers = true,
+          value_parser = finite_f64)]
+    pub ctau: Option<f64>,
+    /// Stop rotor I (1-based, 1..=n as in the thesis) to analyze a rotor failure.
+    #[arg(long, value_name = "I")]
+    pub failed_rotor: Option<usize>,
+}
+
+/// A single cant/dihedral pair.
+#[derive(Debug, Clone, Args)]
+pub struct AngleArgs {
+    /// Cant angle α (deg).
+    #[arg(long, value_name = "A", allow_hyphen_values = true, value_parser = finite_f64)]
+    pub alpha_deg: f64,
+    /// Dihedral angle β (deg).
+    #[arg(long, value_name = "B", default_value_t = 0.0, allow_hyphen_values = true,
+          value_parser = finite_f64)]
+    pub beta_deg: f64,
+}
+
+/// Options of `tiltlab analyze`.
+#[derive(Debug, Clone, Args)]
+pub struct AnalyzeArgs {
+    /// The angles.
+    #[command(flatten)]
+    pub angles: AngleArgs,
+    /// Construction of F_B and F𝒰.
+    #[arg(long, value_enum, default_value_t = MethodArg::Exact)]
+    pub method: MethodArg,
+    /// Print one JSON object (SI units; infeasible tilts and undefined values as null) instead
+    /// of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// The platform.
+    #[command(flatten)]
+    pub platform: PlatformArgs,
+}
+
+/// Options of `tiltlab sweep`.
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    /// Cant angles α (deg) as START:END:COUNT (inclusive, COUNT ≥ 1; COUNT = 1 gives START)
+    /// or a single value; the fast grid index.
+    #[arg(long, value_name = "START:END:COUNT", allow_hyphen_values = true,
+          value_parser = parse_range)]
+    pub alpha_deg: DegRange,
+    /// Dihedral angles β (deg) as START:END:COUNT or a single value; the slow grid index
+    /// (negative starts work: `--beta-deg -90:90:361`).
+    #[arg(long, value_name = "START:END:COUNT", default_value = "0", allow_hyphen_values = true,
+          value_parser = parse_range)]
+    pub beta_deg: DegRange,
+    /// Comma-separated metrics, one CSV column each, in the given order: v_f, v_fb, v_fbh,
+    /// v_dome (N³); a_fbh (N²); r_i, r_o, fz_max, hover_margin (N); tilt_best_deg, tilt_all_deg
+    /// (deg, NaN where the hover tilt is infeasible).
+    #[arg(long, value_name = "LIST", value_delimiter = ',',
+          default_values_t = [Metric::VF, Metric::VFB])]
+    pub metrics: Vec<Metric>,
+    /// Construction of F_B and F𝒰.
+    #[arg(long, value_enum, default_value_t = MethodArg::Exact)]
+    pub method: MethodArg,
+    /// Write `NaN` for cells whose polytope construction fails (reported on stderr) instead of
+    /// aborting at the first such cell.
+    #[arg(long)]
+    pub skip_errors: bool,
+    /// Worker threads (default: rayon's, one per core).
+    #[arg(long, value_name = "T", value_parser = positive_usize)]
+    pub threads: Option<usize>,
+    /// Output CSV file (`-` for stdout). Infeasible values are written as `NaN`.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// The platform.
+    #[command(flatten)]
+    pub platform: PlatformArgs,
+}
+
+/// Which polytope `tiltlab obj` exports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PolytopeKind {
+    /// The zero-moment polytope F_B = F(𝒰 ∩ ker M) (N).
+    ZeroMoment,
+    /// The unconstrained force polytope F𝒰 (N).
+    Unconstrained,
+}
+
+/// Options of `tiltlab obj`.
+#[derive(Debug, Clone, Args)]
+pub struct ObjArgs {
+    /// The angles.
+    #[command(flatten)]
+    pub angles: AngleArgs,
+    /// Which polytope to export.
+    #[arg(long, value_enum, default_value_t = PolytopeKind::ZeroMoment)]
+    pub polytope: PolytopeKind,
+    /// Construction of the polytope.
+    #[arg(long, value_enum, default_value_t = MethodArg::Exact)]
+    pub method: MethodArg,
+    /// Output OBJ file (`-` for stdout).
+    #[arg(long, value_name = "FILE.obj")]
+    pub out: PathBuf,
+    /// The platform.
+    #[command(flatten)]
+    pub platform: PlatformArgs,
+}
+
+/// An inclusive, evenly spaced range of angles in degrees.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DegRange {
+    /// First value (deg).
+    pub start: f64,
+    /// Last value (deg), reached when `count ≥ 2`.
+    pub end: f64,
+    /// Number of values, ≥ 1.
+    pub count: usize,
+}
+
+impl DegRange {
+    /// The values, in degrees (as `tiltlab_polytope::sweep::Grid::linspace`).
+    pub fn values(&self) -> Vec<f64> {
+        tiltlab_polytope::sweep::Grid::linspace(self.start, self.end, self.count)
+    }
+}
+
+/// Parses a finite `f64` (rejects `nan`, `inf`).
+pub fn finite_f64(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` is not a finite number"))
+    }
+}
+
+/// Parses an integer ≥ 1.
+pub fn positive_usize(s: &str) -> Result<usize, String> {
+    let v: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a positive integer"))?;
+    if v == 0 {
+        Err("must be at least 1".to_string())
+    } else {
+        Ok(v)
+    }
+}
+
+/// Parses `START:END:COUNT` (inclusive, COUNT ≥ 1) or a single value `X` (= `X:X:1`).
+pub fn parse_range(s: &str) -> Result<DegRange, String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    match parts.as_slice() {
+        [x] => {
+            let v = finite_f64(x)?;
+            Ok(DegRange {
+                start: v,
+                end: v,
+                count: 1,
+            })
+        }
+        [a, b, c] => {
+            let start = finite_f64(a)?;
+            let end = finite_f64(b)?;
+            let count: usize = c.trim().parse().map_err(|_| {
+                format!(
+                    "COUNT `{c}` in `{s}` is not a non-negative integer (expected START:END:COUNT)"
+                )
+            })?;
+            if count == 0 {
+                return Err(format!("COUNT in `{s}` must be at least 1"));
+            }
+            Ok(DegRange { start, end, count })
+        }
+        _ => Err(format!(
+            "`{s}` is not a range: expected START:END:COUNT (e.g. 0:90:91) or a single value"
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_parse_and_reject() {
+        assert_eq!(
+            parse_range("0:90:91"),
+            Ok(DegRange {
+                start: 0.0,
+                end: 90.0,
+                count: 91
+            })
+        );
+        assert_eq!(
+            parse_range("-5").map(|r| r.values()),
+            Ok(vec![-5.0]),
+            "single value"
+        );
+        assert_eq!(parse_range("3:9:1").map(|r| r.values()), Ok(vec![3.0]));
+        for bad in [
+            "1:2", "0:10:0", "nan:1:2", "0:inf:3", "a:b:c", "0:1:2:3", "", "0:1:-1",
+        ] {
+            assert!(parse_range(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn numbers_must_be_finite() {
+        assert_eq!(finite_f64("42"), Ok(42.0));
+        assert!(finite_f64("nan").is_err());
+        assert!(finite_f64("-inf").is_err());
+        assert!(positive_usize("0").is_err());
+        assert_eq!(positive_usize("2"), Ok(2));
+    }
+
+    #[test]
+    fn cli_is_well_formed() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+    }
+}
