@@ -47,7 +47,7 @@ pub use platform::{
 };
 
 /// Errors of the model crate: malformed parameters. A numerical outcome (a rank-deficient
-/// platform, for instance) is reported as data where it can be, see [`Platform::rank`].
+/// platform, for instance) is reported as data where it can be, see [`Platform::allocation_rank`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ModelError {

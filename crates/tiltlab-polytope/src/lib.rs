@@ -6,7 +6,7 @@
 //!   half-space clipping, radial function, OBJ export;
 //! - [`hull`]: validated parry hulls with fallbacks;
 //! - [`zonotope`]: the unconstrained polytope F𝒰 (exact volume formula and both routes);
-//! - [`slice`]: the zero-moment polytope F_B = F(𝒰 ∩ ker M) for any n, α, β;
+//! - [`mod@slice`]: the zero-moment polytope F_B = F(𝒰 ∩ ker M) for any n, α, β;
 //! - [`hover`]: hover-plane section (A_FBh, r_i, r_o) and extra-hovering volume V_FBh;
 //! - [`sphere`]: spherical hover constraint: dome volume and maximum hover tilt;
 //! - [`closed_form`]: Chapter 2's closed forms (cases A–D, (2.7), (2.11), (2.12), Table 2.2);

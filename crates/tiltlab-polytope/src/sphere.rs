@@ -171,7 +171,13 @@ pub fn max_hover_tilt(p: &Polytope, weight: f64) -> HoverTilt {
         best_direction: None,
         all_deg: None,
     };
-    if !p.is_solid() || !weight.is_finite() || weight <= 0.0 {
+    if !weight.is_finite() || weight <= 0.0 {
+        return none;
+    }
+    if p.dim() == Some(2) {
+        return flat_hover_tilt(p, weight);
+    }
+    if !p.is_solid() {
         return none;
     }
     let r = weight;
@@ -256,6 +262,75 @@ pub fn max_hover_tilt(p: &Polytope, weight: f64) -> HoverTilt {
         best_deg: best.map(|(a, _)| a),
         best_direction: best.map(|(_, d)| d),
         all_deg: if upright { all.or(Some(180.0)) } else { None },
+    }
+}
+
+/// Hover tilt of a flat (polygonal) force set, e.g. a hexarotor's F_B with a stopped rotor:
+/// the feasible directions form an arc of the polygon's plane, so the every-azimuth tilt is 0
+/// when upright hover is feasible (no cap around e₃ fits in a plane) and `None` otherwise; the
+/// best-azimuth tilt is the largest angle among the polygon's points with ‖f‖ ≥ mg (vertices,
+/// edge critical points and sphere crossings, the lowest point of the plane's circle).
+fn flat_hover_tilt(p: &Polytope, r: f64) -> HoverTilt {
+    let verts = p.vertices();
+    let k = verts.len();
+    let rlo = r * (1.0 - 1e-12);
+    let tol = p.tolerance();
+    let mut best: Option<(f64, Vector3<f64>)> = None;
+    let mut consider = |x: Vector3<f64>| {
+        if x.norm() >= rlo {
+            let a = angle_deg(&x);
+            if best.is_none_or(|(b, _)| a > b) {
+                best = Some((a, x / x.norm()));
+            }
+        }
+    };
+    for v in verts {
+        consider(*v);
+    }
+    for i in 0..k {
+        let a = verts[i];
+        let d = verts[(i + 1) % k] - a;
+        let (z0, dz) = (a.z, d.z);
+        let den = dz * a.dot(&d) - z0 * d.norm_squared();
+        if den != 0.0 {
+            let t = (z0 * a.dot(&d) - dz * a.norm_squared()) / den;
+            if (0.0..=1.0).contains(&t) {
+                consider(a + d * t);
+            }
+        }
+        let (qa, qb, qc) = (d.norm_squared(), 2.0 * a.dot(&d), a.norm_squared() - r * r);
+        let disc = qb * qb - 4.0 * qa * qc;
+        if qa > 0.0 && disc >= 0.0 {
+            let sq = disc.sqrt();
+            for t in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
+                if (0.0..=1.0).contains(&t) {
+                    consider(a + d * t);
+                }
+            }
+        }
+    }
+    // the plane's circle: its lowest point, if inside the polygon
+    if k >= 3 {
+        let n = (verts[1] - verts[0]).cross(&(verts[2] - verts[0]));
+        if n.norm() > 0.0 {
+            let n = n.normalize();
+            let b = n.dot(&verts[0]);
+            if b.abs() < r {
+                let up = Vector3::z() - n * n.z;
+                if up.norm() > 1e-12 {
+                    let x = n * b - up.normalize() * (r * r - b * b).sqrt();
+                    if p.contains(&x, tol) {
+                        consider(x);
+                    }
+                }
+            }
+        }
+    }
+    let upright = p.contains(&(Vector3::z() * r), tol);
+    HoverTilt {
+        best_deg: best.map(|(a, _)| a),
+        best_direction: best.map(|(_, d)| d),
+        all_deg: upright.then_some(0.0),
     }
 }
 
@@ -350,6 +425,35 @@ mod tests {
             let all = t.all_deg.expect("upright feasible");
             assert!((all - all_s).abs() < 1.5, "{a} {b}: {all} vs {all_s}");
         }
+    }
+
+    /// Regression: a flat F_B (hexarotor with a stopped rotor) reported no tilt at all although
+    /// the hover plane cuts it; now the best-azimuth tilt comes from the polygon.
+    #[test]
+    fn flat_zero_moment_set_has_a_best_tilt() {
+        let p = presets::hexarotor_table_2_1_params(0.6, 0.0)
+            .and_then(|p| p.with_stopped_rotor(2))
+            .expect("valid");
+        let fb = zero_moment_polytope(&p, Method::Exact)
+            .expect("ok")
+            .polytope;
+        assert_eq!(fb.dim(), Some(2));
+        let t = max_hover_tilt(&fb, p.weight());
+        let best = t.best_deg.expect("the polygon reaches ‖f‖ = mg");
+        // brute force over the polygon: fine sampling of convex combinations of its vertices
+        let v = fb.vertices();
+        let mut bf: f64 = 0.0;
+        for i in 0..v.len() {
+            for j in 0..v.len() {
+                for s in 0..=200 {
+                    let x = v[i] + (v[j] - v[i]) * (s as f64 / 200.0);
+                    if x.norm() >= p.weight() {
+                        bf = bf.max(angle_deg(&x));
+                    }
+                }
+            }
+        }
+        assert!(best >= bf - 1e-9 && best - bf < 0.5, "{best} vs {bf}");
     }
 
     #[test]

@@ -1,0 +1,42 @@
+//! # tiltlab-figures
+//!
+//! The thesis's figures and tables regenerated as data (CSV/JSON) and pictures (SVG/PNG): the
+//! [`registry()`](registry::registry) (id → generator → outputs → thesis item) and the generators
+//! ([`ch2`]: Chapter 2, [`ch3`]: Chapter 3 and Appendix A), over the [`plot`] layer.
+//!
+//! This is the presentation layer: it does file IO and plotting, which the core crates
+//! (`tiltlab-model`, `tiltlab-polytope`) never do. Driven by `cargo xtask reproduce-figures`.
+
+pub mod ch2;
+pub mod ch3;
+pub mod common;
+pub mod plot;
+pub mod registry;
+
+pub use registry::{Context, FigureSpec, Output, registry};
+
+/// Errors of figure generation.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum FigureError {
+    /// Plotting failed.
+    #[error(transparent)]
+    Plot(#[from] plot::PlotError),
+    /// A polytope computation failed.
+    #[error(transparent)]
+    Polytope(#[from] tiltlab_polytope::PolytopeError),
+    /// A model parameter was rejected.
+    #[error(transparent)]
+    Model(#[from] tiltlab_model::ModelError),
+    /// A closed form rejected its parameters.
+    #[error("closed form: {0}")]
+    ClosedForm(#[from] tiltlab_polytope::closed_form::ClosedFormError),
+    /// Writing a file failed.
+    #[error("cannot write {}: {source}", path.display())]
+    Io {
+        /// Path.
+        path: std::path::PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+}

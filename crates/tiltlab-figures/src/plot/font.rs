@@ -1,0 +1,34 @@
+//! The embedded DejaVu Sans font, registered with plotters as `sans-serif`.
+
+use std::sync::OnceLock;
+
+use plotters::style::FontStyle;
+
+use super::PlotError;
+
+/// DejaVu Sans (see `assets/fonts/`), embedded so no system fonts are needed.
+static FONT_BYTES: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSans.ttf");
+
+static REGISTERED: OnceLock<bool> = OnceLock::new();
+
+/// Registers the embedded font once; every public drawing function calls
+/// this before touching a backend.
+pub(crate) fn ensure_font() -> Result<(), PlotError> {
+    let ok = *REGISTERED.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT_BYTES).is_ok()
+    });
+    if ok { Ok(()) } else { Err(PlotError::Font) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn font_registers_and_measures() {
+        ensure_font().expect("font");
+        let font = plotters::style::IntoFont::into_font(("sans-serif", 20.0));
+        let (w, h) = font.box_size("Hello").expect("layout");
+        assert!(w > 20 && h > 5, "{w}x{h}");
+    }
+}
