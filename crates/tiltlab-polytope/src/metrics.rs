@@ -165,6 +165,48 @@ mod tests {
     use crate::analyze;
     use tiltlab_model::presets;
 
+    fn platform(alpha: f64, beta: f64, spin: tiltlab_model::SpinConvention) -> Platform {
+        Platform::builder(6)
+            .cant(alpha)
+            .dihedral(beta)
+            .arm_length(presets::TABLE_2_1_ARM)
+            .c_f(presets::TABLE_2_1_CF)
+            .c_tau(presets::TABLE_2_1_CTAU)
+            .u_max(presets::TABLE_2_1_UMAX)
+            .mass(presets::TABLE_2_1_MASS)
+            .spin_convention(spin)
+            .build()
+            .expect("valid")
+    }
+
+    fn same(a: &[f64], b: &[f64]) -> bool {
+        a.iter().zip(b).all(|(x, y)| {
+            (x.is_nan() && y.is_nan()) || (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1.0)
+        })
+    }
+
+    /// SPEC-NOTES asks for κ-convention invariance of every metric. It holds at β = 0 but not
+    /// for β ≠ 0 (V_FB 20 250.5 vs 21 414.6 N³ at α = 0.5, β = 0.3, also checked with scipy by a
+    /// property-test session). What does hold is the mirror identity: flipping every κ is
+    /// mirroring the platform in the x–z plane, which maps (α, β) to (−α, β).
+    #[test]
+    fn spin_convention_is_a_mirror_not_an_invariance() {
+        use tiltlab_model::SpinConvention::{PrintedMatrix, Text};
+        for (a, b) in [(0.5, 0.0), (1.1, 0.0), (0.5, 0.3), (0.9, -0.6), (0.3, 1.2)] {
+            let printed =
+                evaluate(&platform(a, b, PrintedMatrix), Method::Exact, &Metric::ALL).expect("ok");
+            let text = evaluate(&platform(a, b, Text), Method::Exact, &Metric::ALL).expect("ok");
+            let mirror =
+                evaluate(&platform(-a, b, PrintedMatrix), Method::Exact, &Metric::ALL).expect("ok");
+            assert!(same(&text, &mirror), "mirror identity at ({a}, {b})");
+            assert_eq!(
+                same(&text, &printed),
+                b == 0.0,
+                "invariance iff β = 0 at ({a}, {b})"
+            );
+        }
+    }
+
     #[test]
     fn evaluate_matches_analyze_and_names_round_trip() {
         let p = presets::hexarotor_table_2_1_params(0.6, 0.2).expect("valid");

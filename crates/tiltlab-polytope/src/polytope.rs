@@ -105,6 +105,9 @@ pub struct Facet {
     pub offset: f64,
     /// Indices into [`Polytope::vertices`], counter-clockwise seen from outside.
     pub vertices: Vec<usize>,
+    /// A sliver triangle of a mesh-route hull: part of the boundary (topology, zero area) but
+    /// without a reliable plane, so never used as a half-space.
+    pub sliver: bool,
 }
 
 /// Smallest eigenvalue of Σ n nᵀ over the unit normals active at a point for it to count as a
@@ -205,42 +208,56 @@ pub(crate) fn affine_dim(points: &[Vector3<f64>], tol: f64) -> (usize, Option<Ve
     if off > tol { (3, None) } else { (2, Some(n)) }
 }
 
-/// 2-D convex hull (Andrew's monotone chain), counter-clockwise, collinear points dropped.
+/// 2-D convex hull by gift wrapping (Jarvis march), counter-clockwise, collinear points dropped.
+///
+/// Robust to near-ties: collinearity is judged by the distance of a point from the current hull
+/// edge (≤ `tol`), and among collinear candidates the farthest is taken. (A monotone chain with a
+/// tolerance can drop an extreme vertex when x-coordinates nearly tie.) O(n h); n is small here.
 pub(crate) fn hull_2d(points: &[Vector2<f64>], tol: f64) -> Vec<usize> {
-    let mut idx: Vec<usize> = (0..points.len()).collect();
-    idx.sort_by(|&a, &b| {
-        points[a]
-            .x
-            .total_cmp(&points[b].x)
-            .then(points[a].y.total_cmp(&points[b].y))
-    });
-    if idx.len() <= 2 {
-        return idx;
+    let n = points.len();
+    if n == 0 {
+        return Vec::new();
     }
-    let cross = |o: usize, a: usize, b: usize| {
-        let oa = points[a] - points[o];
-        let ob = points[b] - points[o];
-        oa.x * ob.y - oa.y * ob.x
-    };
-    let tol2 = tol * tol;
-    let mut lower: Vec<usize> = Vec::new();
-    for &i in &idx {
-        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], i) <= tol2 {
-            lower.pop();
+    // start: lowest y, then lowest x (an extreme point)
+    let mut start = 0;
+    for i in 1..n {
+        let (p, q) = (points[i], points[start]);
+        if p.y < q.y || (p.y == q.y && p.x < q.x) {
+            start = i;
         }
-        lower.push(i);
     }
-    let mut upper: Vec<usize> = Vec::new();
-    for &i in idx.iter().rev() {
-        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], i) <= tol2 {
-            upper.pop();
+    let mut hull = vec![start];
+    let mut cur = start;
+    for _ in 0..n {
+        let mut cand: Option<usize> = None;
+        for q in 0..n {
+            let dq = points[q] - points[cur];
+            if dq.norm() <= tol {
+                continue;
+            }
+            let Some(c) = cand else {
+                cand = Some(q);
+                continue;
+            };
+            let dc = points[c] - points[cur];
+            let cross = dc.x * dq.y - dc.y * dq.x;
+            let len = dc.norm().max(dq.norm());
+            if cross < -tol * len {
+                cand = Some(q); // q is to the right of cur→c: c is not a hull edge
+            } else if cross.abs() <= tol * len && dq.norm() > dc.norm() {
+                cand = Some(q); // collinear: keep the farther one
+            }
         }
-        upper.push(i);
+        let Some(next) = cand else {
+            break; // all points coincide with cur
+        };
+        if next == start || hull.contains(&next) {
+            break;
+        }
+        hull.push(next);
+        cur = next;
     }
-    lower.pop();
-    upper.pop();
-    lower.extend(upper);
-    lower
+    hull
 }
 
 impl Polytope {
@@ -288,6 +305,7 @@ impl Polytope {
     pub fn halfspaces(&self) -> impl Iterator<Item = Halfspace> + '_ {
         self.facets
             .iter()
+            .filter(|f| !f.sliver)
             .map(|f| Halfspace::unit(f.normal, f.offset))
     }
 
@@ -305,12 +323,22 @@ impl Polytope {
         points: &[Vector3<f64>],
         halfspaces: &[Halfspace],
     ) -> Result<Self, PolytopeError> {
+        Self::build_exact(points, halfspaces, 0.0)
+    }
+
+    /// [`Polytope::from_vertices_and_halfspaces`] with tolerances taken at least at `min_scale`
+    /// (a clipped polytope inherits its parent's scale: its points carry the parent's rounding).
+    fn build_exact(
+        points: &[Vector3<f64>],
+        halfspaces: &[Halfspace],
+        min_scale: f64,
+    ) -> Result<Self, PolytopeError> {
         for p in points {
             for v in p.iter() {
                 finite("point", *v)?;
             }
         }
-        let scale = scale_of(points);
+        let scale = scale_of(points).max(min_scale);
         let tol = GEOM_RTOL * scale;
         let pts = dedupe(points, tol);
         let (dim, _) = affine_dim(&pts, FLAT_RTOL * scale);
@@ -370,6 +398,7 @@ impl Polytope {
                     normal: h.normal,
                     offset: h.offset,
                     vertices: ordered,
+                    sliver: false,
                 });
             }
         }
@@ -380,7 +409,7 @@ impl Polytope {
             scale,
         };
         let euler = p.euler_characteristic();
-        if euler != 2 || !p.edges_manifold() {
+        if euler != 2 || !p.edges_manifold() || p.facets.len() < 4 || p.vertices.len() < 4 {
             return Err(PolytopeError::Inconsistent {
                 max_violation,
                 tolerance: tol,
@@ -429,9 +458,10 @@ impl Polytope {
                 normal,
                 offset: normal.dot(&a),
                 vertices: verts,
+                sliver: false,
             });
         }
-        let p = Polytope {
+        let mut p = Polytope {
             dim: Some(3),
             vertices: vertices.to_vec(),
             facets,
@@ -444,6 +474,19 @@ impl Polytope {
                 tolerance: GEOM_RTOL * scale,
                 euler,
             });
+        }
+        // Sliver triangles (zero or tiny area) have no reliable plane: as half-spaces they could
+        // cut the polytope (radial function, clipping, hover tilt). They stay in the boundary
+        // (topology, volume: their contribution is nil) but are marked and never used as planes.
+        let tol = GEOM_RTOL * scale;
+        let verts = p.vertices.clone();
+        for f in &mut p.facets {
+            let area = polygon_area_3d(
+                &f.vertices.iter().map(|&i| verts[i]).collect::<Vec<_>>(),
+                &f.normal,
+            );
+            f.sliver =
+                !(area > tol * tol && verts.iter().all(|v| f.normal.dot(v) - f.offset <= tol));
         }
         Ok(p)
     }
@@ -623,6 +666,7 @@ impl Polytope {
             Some(3) => self
                 .facets
                 .iter()
+                .filter(|f| !f.sliver)
                 .all(|f| f.normal.dot(x) - f.offset <= tol),
             Some(0) => (x - self.vertices[0]).norm() <= tol,
             Some(1) => {
@@ -632,8 +676,19 @@ impl Polytope {
                 (a + d * t - x).norm() <= tol
             }
             Some(_) => {
-                let (_, n) = affine_dim(&self.vertices, FLAT_RTOL * self.scale);
-                let Some(n) = n else { return false };
+                // normal oriented with the vertex order (Newell), so edge outward directions
+                // point outward
+                let k = self.vertices.len();
+                let mut n = Vector3::zeros();
+                for i in 0..k {
+                    let a = self.vertices[i] - self.vertices[0];
+                    let b = self.vertices[(i + 1) % k] - self.vertices[0];
+                    n += a.cross(&b);
+                }
+                if n.norm() <= 0.0 {
+                    return false;
+                }
+                let n = n.normalize();
                 if (x - self.vertices[0]).dot(&n).abs() > tol {
                     return false;
                 }
@@ -660,7 +715,7 @@ impl Polytope {
         let d = d / norm;
         let tol = self.tolerance();
         let mut rho = f64::INFINITY;
-        for f in &self.facets {
+        for f in self.facets.iter().filter(|f| !f.sliver) {
             let nd = f.normal.dot(&d);
             if nd > 1e-15 {
                 let b = f.offset.max(0.0);
@@ -707,9 +762,12 @@ impl Polytope {
         if d < 3 {
             return Ok(Polytope::flat(&pts, self.scale));
         }
-        let mut p = Polytope::from_vertices_and_halfspaces(&pts, &hs)?;
-        p.scale = p.scale.max(self.scale);
-        Ok(p)
+        match Polytope::build_exact(&pts, &hs, self.scale) {
+            Ok(p) => Ok(p),
+            // tolerance trouble with nearly degenerate pieces: the validated hull of the same
+            // points is the same set
+            Err(_) => crate::hull::hull(&pts).map(|(p, _)| p),
+        }
     }
 
     /// Pairs of vertices whose segment may cross a plane: edges for solids and polygons, all
@@ -813,6 +871,7 @@ impl Polytope {
                     normal: r * f.normal,
                     offset: f.offset,
                     vertices: f.vertices.clone(),
+                    sliver: f.sliver,
                 })
                 .collect(),
             scale: self.scale,

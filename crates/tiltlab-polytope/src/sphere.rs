@@ -155,6 +155,9 @@ fn angle_deg(x: &Vector3<f64>) -> f64 {
 
 fn inside_facet(p: &Polytope, f: &Facet, x: &Vector3<f64>, tol: f64) -> bool {
     let k = f.vertices.len();
+    if k < 3 || p.facet_area(f) <= tol * tol {
+        return false;
+    }
     (0..k).all(|i| {
         let a = p.vertices()[f.vertices[i]];
         let b = p.vertices()[f.vertices[(i + 1) % k]];
@@ -186,8 +189,11 @@ pub fn max_hover_tilt(p: &Polytope, weight: f64) -> HoverTilt {
     // candidates: (point, usable for best, usable for all)
     let mut best: Option<(f64, Vector3<f64>)> = None;
     let mut all: Option<f64> = None;
+    // Every candidate is re-checked against all facet inequalities: the tolerance band of a
+    // thin facet's edge test extends beyond the facet itself.
+    let inside = |x: &Vector3<f64>| p.contains(x, 10.0 * tol);
     let mut push_best = |x: Vector3<f64>| {
-        if x.norm() >= rlo {
+        if x.norm() >= rlo && inside(&x) {
             let a = angle_deg(&x);
             if best.is_none_or(|(b, _)| a > b) {
                 best = Some((a, x / x.norm()));
@@ -195,6 +201,9 @@ pub fn max_hover_tilt(p: &Polytope, weight: f64) -> HoverTilt {
         }
     };
     let mut push_all = |x: Vector3<f64>| {
+        if !inside(&x) {
+            return;
+        }
         let a = angle_deg(&x);
         if all.is_none_or(|b| a < b) {
             all = Some(a);
@@ -229,7 +238,7 @@ pub fn max_hover_tilt(p: &Polytope, weight: f64) -> HoverTilt {
             }
         }
     }
-    for f in p.facets() {
+    for f in p.facets().iter().filter(|f| !f.sliver) {
         let b = f.offset;
         if b.abs() >= r {
             continue;

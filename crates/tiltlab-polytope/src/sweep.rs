@@ -69,11 +69,12 @@ where
         .map(|i| {
             let (a, b) = grid.cell(i);
             let out = f(a, b);
-            let k = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if let Some(cb) = progress
-                && (k.is_multiple_of(step) || k == grid.len())
-            {
-                cb(k);
+            // the shared counter costs ~25 % at 2 threads on the fast V_F path: only with a sink
+            if let Some(cb) = progress {
+                let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if k.is_multiple_of(step) || k == grid.len() {
+                    cb(k);
+                }
             }
             out
         })

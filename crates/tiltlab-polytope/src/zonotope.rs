@@ -137,12 +137,20 @@ pub fn subset_sums(generators: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
     out
 }
 
-/// Unconstrained force polytope F𝒰 of a platform, exact route.
+/// Unconstrained force polytope F𝒰 of a platform, exact route (falling back to the validated
+/// hull when the exact facets cannot be separated at tolerance).
 ///
 /// # Errors
 /// As [`zonotope`].
 pub fn unconstrained_polytope(platform: &Platform) -> Result<Polytope, PolytopeError> {
-    zonotope(&force_generators(platform))
+    let gens = force_generators(platform);
+    match zonotope(&gens) {
+        Ok(p) => Ok(p),
+        // nearly parallel generators (β ≈ 0) can make the pairwise facet normals too close to
+        // separate by tolerance: the validated hull of the subset sums is the same set
+        Err(PolytopeError::Inconsistent { .. }) => hull(&subset_sums(&gens)).map(|(p, _)| p),
+        Err(e) => Err(e),
+    }
 }
 
 /// Unconstrained force polytope by the hull route (validated parry hull of the 2ⁿ sums).
