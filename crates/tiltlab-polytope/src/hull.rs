@@ -197,6 +197,12 @@ fn hull_attempt(
     let try_planes = |planes: Vec<Halfspace>| Polytope::from_vertices_and_halfspaces(&pts, &planes);
     match parry_attempt(&pts, tol) {
         Ok((planes, hv, tris)) => {
+            // fast path: merge parry's coplanar triangles (every input point is already known to
+            // be inside every triangle plane)
+            if let Ok(p) = Polytope::from_triangles_merged(&hv, &tris, scale) {
+                info.route = HullRoute::Parry;
+                return Ok((p, info));
+            }
             if let Ok(p) = try_planes(planes) {
                 info.route = HullRoute::Parry;
                 return Ok((p, info));

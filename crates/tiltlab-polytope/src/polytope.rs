@@ -154,18 +154,27 @@ pub(crate) fn plane_basis(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
     (u, w)
 }
 
-/// Removes points within `tol` (max-norm) of an earlier point; keeps the first of each cluster.
+/// Removes points within `tol` (max-norm) of another kept point (sweep over x-sorted points,
+/// O(n log n) for well-separated inputs); survivors keep their input order.
 pub(crate) fn dedupe(points: &[Vector3<f64>], tol: f64) -> Vec<Vector3<f64>> {
-    let mut out: Vec<Vector3<f64>> = Vec::with_capacity(points.len());
-    'outer: for p in points {
-        for q in &out {
-            if (p - q).amax() <= tol {
-                continue 'outer;
+    let n = points.len();
+    let mut idx: Vec<usize> = (0..n).collect();
+    idx.sort_unstable_by(|&a, &b| points[a].x.total_cmp(&points[b].x).then(a.cmp(&b)));
+    let mut removed = vec![false; n];
+    for (k, &i) in idx.iter().enumerate() {
+        if removed[i] {
+            continue;
+        }
+        for &j in &idx[k + 1..] {
+            if points[j].x - points[i].x > tol {
+                break;
+            }
+            if !removed[j] && (points[j] - points[i]).amax() <= tol {
+                removed[j] = true;
             }
         }
-        out.push(*p);
     }
-    out
+    (0..n).filter(|&i| !removed[i]).map(|i| points[i]).collect()
 }
 
 /// Affine dimension of a point set and, for dimension 2, its plane's unit normal.
@@ -487,6 +496,177 @@ impl Polytope {
             );
             f.sliver =
                 !(area > tol * tol && verts.iter().all(|v| f.normal.dot(v) - f.offset <= tol));
+        }
+        Ok(p)
+    }
+
+    /// A solid from a closed triangle mesh whose coplanar neighbouring triangles are merged
+    /// into facets (the fast path of the hull route: no per-point active-set search). Triangles
+    /// are merged across an edge when their unit normals agree to 1e−10 and their offsets to
+    /// the tolerance; facet polygons are re-ordered by a 2-D hull, unreferenced points dropped.
+    ///
+    /// # Errors
+    /// [`PolytopeError::Inconsistent`] if the merged boundary is not a closed 2-manifold.
+    pub(crate) fn from_triangles_merged(
+        vertices: &[Vector3<f64>],
+        triangles: &[[usize; 3]],
+        scale: f64,
+    ) -> Result<Self, PolytopeError> {
+        let tol = GEOM_RTOL * scale;
+        let n = vertices.len();
+        let c = if n > 0 {
+            vertices.iter().sum::<Vector3<f64>>() / n as f64
+        } else {
+            Vector3::zeros()
+        };
+        let bad = || PolytopeError::Inconsistent {
+            max_violation: 0.0,
+            tolerance: tol,
+            euler: 0,
+        };
+        let t = triangles.len();
+        let mut normals = Vec::with_capacity(t);
+        let mut areas = Vec::with_capacity(t);
+        for tr in triangles {
+            if tr.iter().any(|&i| i >= n) {
+                return Err(bad());
+            }
+            let (a, b, cc) = (vertices[tr[0]], vertices[tr[1]], vertices[tr[2]]);
+            let nrm = (b - a).cross(&(cc - a));
+            let len = nrm.norm();
+            if len <= 0.0 {
+                return Err(bad());
+            }
+            let mut u = nrm / len;
+            if u.dot(&(a - c)) < 0.0 {
+                u = -u;
+            }
+            normals.push((u, u.dot(&a)));
+            areas.push(0.5 * len);
+        }
+        // union-find over edge-adjacent coplanar triangles
+        let mut parent: Vec<usize> = (0..t).collect();
+        fn find(p: &mut [usize], mut i: usize) -> usize {
+            while p[i] != i {
+                p[i] = p[p[i]];
+                i = p[i];
+            }
+            i
+        }
+        let mut edges: Vec<((usize, usize), usize)> = Vec::with_capacity(3 * t);
+        for (k, tr) in triangles.iter().enumerate() {
+            for e in 0..3 {
+                let (a, b) = (tr[e], tr[(e + 1) % 3]);
+                edges.push(((a.min(b), a.max(b)), k));
+            }
+        }
+        edges.sort_unstable();
+        for w in edges.windows(2) {
+            if w[0].0 == w[1].0 {
+                let (i, j) = (w[0].1, w[1].1);
+                let ((ni, bi), (nj, bj)) = (normals[i], normals[j]);
+                if ni.dot(&nj) > 1.0 - 1e-10 && (bi - bj).abs() <= tol {
+                    let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
+                    parent[ri] = rj;
+                }
+            }
+        }
+        let mut group_of = vec![usize::MAX; t];
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        for k in 0..t {
+            let r = find(&mut parent, k);
+            if group_of[r] == usize::MAX {
+                group_of[r] = groups.len();
+                groups.push(Vec::new());
+            }
+            groups[group_of[r]].push(k);
+        }
+        let mut used = vec![usize::MAX; n];
+        let mut verts: Vec<Vector3<f64>> = Vec::new();
+        let mut facets = Vec::with_capacity(groups.len());
+        let mut directed: Vec<(usize, usize)> = Vec::new();
+        for tris in &groups {
+            let best = tris
+                .iter()
+                .copied()
+                .max_by(|&a, &b| areas[a].total_cmp(&areas[b]))
+                .ok_or_else(bad)?;
+            let (normal, offset) = normals[best];
+            // boundary of the group: directed edges (triangles oriented counter-clockwise about
+            // the outward normal) whose reverse is not in the group, chained into one cycle
+            directed.clear();
+            for &k in tris {
+                let tr = triangles[k];
+                let (a, b, cc) = (vertices[tr[0]], vertices[tr[1]], vertices[tr[2]]);
+                let ccw = (b - a).cross(&(cc - a)).dot(&normal) > 0.0;
+                let o = if ccw {
+                    [tr[0], tr[1], tr[2]]
+                } else {
+                    [tr[0], tr[2], tr[1]]
+                };
+                for e in 0..3 {
+                    directed.push((o[e], o[(e + 1) % 3]));
+                }
+            }
+            let boundary: Vec<(usize, usize)> = directed
+                .iter()
+                .copied()
+                .filter(|&(a, b)| !directed.contains(&(b, a)))
+                .collect();
+            let Some(&(start, mut next)) = boundary.first() else {
+                return Err(bad());
+            };
+            let mut cycle = vec![start];
+            while next != start {
+                if cycle.len() > boundary.len() {
+                    return Err(bad()); // not a simple cycle
+                }
+                cycle.push(next);
+                next = boundary
+                    .iter()
+                    .find(|&&(a, _)| a == next)
+                    .map(|&(_, b)| b)
+                    .ok_or_else(bad)?;
+            }
+            if cycle.len() != boundary.len() {
+                return Err(bad()); // the group's boundary has several loops
+            }
+            // merged chains of nearly coplanar triangles may drift: every vertex must lie on
+            // the facet's plane, else the caller falls back to the active-set builder
+            if cycle
+                .iter()
+                .any(|&i| (normal.dot(&vertices[i]) - offset).abs() > tol)
+            {
+                return Err(bad());
+            }
+            let mut out = Vec::with_capacity(cycle.len());
+            for i in cycle {
+                if used[i] == usize::MAX {
+                    used[i] = verts.len();
+                    verts.push(vertices[i]);
+                }
+                out.push(used[i]);
+            }
+            facets.push(Facet {
+                normal,
+                offset,
+                vertices: out,
+                sliver: false,
+            });
+        }
+        let p = Polytope {
+            dim: Some(3),
+            vertices: verts,
+            facets,
+            scale,
+        };
+        let euler = p.euler_characteristic();
+        if euler != 2 || !p.edges_manifold() || p.facets.len() < 4 {
+            return Err(PolytopeError::Inconsistent {
+                max_violation: 0.0,
+                tolerance: tol,
+                euler,
+            });
         }
         Ok(p)
     }
