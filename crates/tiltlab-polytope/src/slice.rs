@@ -176,10 +176,10 @@ pub fn box_slice_vertices(platform: &Platform) -> Result<Vec<Vec<f64>>, Polytope
     }
 }
 
-/// The exact H-representation `{f : 0 ≤ (B H⁻¹ f)_k ≤ ū_k}` of F_B (running rotors k), when
-/// ker M restricted to the running rotors is 3-dimensional and H = F B is invertible; `None`
-/// otherwise (n ≥ 7, a stopped rotor on a hexarotor, α = 0, …).
-pub fn zero_moment_hrep(platform: &Platform) -> Option<Vec<Halfspace>> {
+/// Running rotors, an orthonormal basis B of ker M over them, and H = F B — when that kernel is
+/// 3-dimensional (shared by the two H-representations below).
+#[allow(clippy::type_complexity)]
+fn kernel_and_h(platform: &Platform) -> Option<(Vec<usize>, DMatrix<f64>, Matrix3<f64>)> {
     let n = platform.n_rotors();
     let umax = platform.u_max();
     let f = platform.force_matrix();
@@ -202,6 +202,15 @@ pub fn zero_moment_hrep(platform: &Platform) -> Option<Vec<Halfspace>> {
             .map(|(a_idx, &k)| f[(i, k)] * b[(a_idx, j)])
             .sum::<f64>()
     });
+    Some((active, b, h))
+}
+
+/// The exact H-representation `{f : 0 ≤ (B H⁻¹ f)_k ≤ ū_k}` of F_B (running rotors k), when
+/// ker M restricted to the running rotors is 3-dimensional and H = F B is invertible; `None`
+/// otherwise (n ≥ 7, a stopped rotor on a hexarotor, α = 0, …).
+pub fn zero_moment_hrep(platform: &Platform) -> Option<Vec<Halfspace>> {
+    let umax = platform.u_max();
+    let (active, b, h) = kernel_and_h(platform)?;
     let hinv = h.try_inverse()?;
     let mut hs = Vec::with_capacity(2 * active.len());
     for (a_idx, &k) in active.iter().enumerate() {
@@ -220,28 +229,8 @@ pub fn zero_moment_hrep(platform: &Platform) -> Option<Vec<Halfspace>> {
 /// conditioned even where H is nearly singular, which makes this the H-representation to use
 /// for an independent volume (`polytope::hrep_volume`). Also returns a bound on |ũ| (Hz²).
 pub fn zero_moment_kernel_hrep(platform: &Platform) -> Option<(Vec<Halfspace>, f64, f64)> {
-    let n = platform.n_rotors();
     let umax = platform.u_max();
-    let f = platform.force_matrix();
-    let active: Vec<usize> = (0..n).filter(|&k| umax[k] > 0.0).collect();
-    if active.is_empty() {
-        return None;
-    }
-    let cols: Vec<Vector3<f64>> = active
-        .iter()
-        .map(|&k| platform.moment_matrix().column(k).into_owned())
-        .collect();
-    let (_, _, b) = bases(&cols);
-    if b.ncols() != 3 {
-        return None;
-    }
-    let h = Matrix3::from_fn(|i, j| {
-        active
-            .iter()
-            .enumerate()
-            .map(|(a_idx, &k)| f[(i, k)] * b[(a_idx, j)])
-            .sum::<f64>()
-    });
+    let (active, b, h) = kernel_and_h(platform)?;
     let mut hs = Vec::with_capacity(2 * active.len());
     let mut r2 = 0.0;
     for (a_idx, &k) in active.iter().enumerate() {

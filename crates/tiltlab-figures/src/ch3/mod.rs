@@ -216,37 +216,14 @@ mod tests {
     }
 
     #[test]
-    fn fallback_volume_matches_the_library() {
-        use tiltlab_polytope::metrics::{Metric, evaluate};
-        let ms = [Metric::VFB, Metric::HoverMargin];
-        for (a, b) in [
-            (20.0, 10.0),
-            (54.7, 0.0),
-            (34.4, 10.0),
-            (120.0, -40.0),
-            (70.0, 65.0),
-        ] {
-            let p = util::star(6, a, b).expect("platform");
-            let lib = evaluate(&p, tiltlab_polytope::Method::Exact, &ms).expect("library");
-            let ours = util::fallback_metrics(&p, &ms).expect("fallback");
-            for (x, y) in lib.iter().zip(&ours) {
-                assert!(
-                    (x - y).abs() <= 1e-9 * x.abs().max(1.0),
-                    "({a}, {b}): {x} vs {y}"
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn fallback_is_continuous_where_the_library_hull_fails() {
+    fn library_is_continuous_where_its_hull_once_failed() {
         // Regression: tiltlab_polytope::evaluate returned HullFailed at (175.5°, −5°) (and near
-        // α ≈ 85.5°); the fallback value must sit between its neighbours'.
-        use tiltlab_polytope::metrics::Metric;
+        // α ≈ 85.5°); the value must now exist and sit between its neighbours'.
+        use tiltlab_polytope::metrics::{Metric, evaluate};
         for (a, b) in [(175.5, -5.0), (85.5, -1.0)] {
             let at = |a: f64| {
                 let p = util::star(6, a, b).expect("platform");
-                util::fallback_metrics(&p, &[Metric::VFB]).expect("fallback")[0]
+                evaluate(&p, tiltlab_polytope::Method::Exact, &[Metric::VFB]).expect("value")[0]
             };
             let (lo, mid, hi) = (at(a - 0.5), at(a), at(a + 0.5));
             let (l, h) = (lo.min(hi), lo.max(hi));

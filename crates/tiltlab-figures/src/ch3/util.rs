@@ -4,7 +4,6 @@
 use std::f64::consts::PI;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use nalgebra::Vector3;
 use serde_json::{Value, json};
 use tiltlab_model::Platform;
 use tiltlab_model::presets::{self, TABLE_2_1_CF, TABLE_2_1_UMAX};
@@ -130,14 +129,14 @@ pub(crate) fn vf_at(n_rotors: usize, alpha_deg: f64, beta_deg: f64) -> f64 {
 pub(crate) struct MetricFields {
     /// One row-major field per metric (NaN where the cell failed).
     pub fields: Vec<Vec<f64>>,
-    /// Cells where `evaluate` failed and [`fallback_metrics`] supplied the values.
+    /// Cells with values from a fallback (none since the library handles every cell).
     pub fallback: Vec<usize>,
     /// Cells without values (failed, no fallback).
     pub failed: Vec<usize>,
 }
 
-/// Metrics of the Table 2.1 hexarotor swept over `g`. Where `evaluate` fails (the library's
-/// validated hull rejects some near-degenerate F_B), [`fallback_metrics`] is tried.
+/// Metrics of the Table 2.1 hexarotor swept over `g`. A cell where `evaluate` fails (it never
+/// does on the thesis grids, see `tests/sweep_hulls.rs`) is NaN and listed as failed.
 pub(crate) fn metric_fields(
     ctx: &Context<'_>,
     g: &DegGrid,
@@ -153,10 +152,7 @@ pub(crate) fn metric_fields(
             };
             match evaluate(&p, Method::Exact, metrics) {
                 Ok(v) => (0, v),
-                Err(_) => match fallback_metrics(&p, metrics) {
-                    Some(v) => (1, v),
-                    None => (2, vec![f64::NAN; metrics.len()]),
-                },
+                Err(_) => (2, vec![f64::NAN; metrics.len()]),
             }
         },
         Some(&cb),
@@ -213,140 +209,12 @@ pub(crate) fn report_failures(
         &rows,
     )?;
     out.note(format!(
-        "tiltlab_polytope::evaluate returned HullFailed (the validated hull rejects every candidate for some \
-         near-degenerate zero-moment polytopes) on {} of {} cells (listed in failed_cells.csv). {} of them were filled \
-         by a private fallback (V_FB: brute-force hull volume of the images of the box-slice vertices; fz_max / hover \
-         margin: the largest f_z of those images, which needs no hull); {} have no value (NaN, grey) because the \
-         metric needs the polytope itself.",
+        "tiltlab_polytope::evaluate returned an error on {} of {} cells (listed in failed_cells.csv); \
+         they have no value (NaN, grey).",
         mf.fallback.len() + mf.failed.len(),
         g.len(),
-        mf.fallback.len(),
-        mf.failed.len()
     ));
     Ok(())
-}
-
-/// Metrics computable without a validated [`tiltlab_polytope::Polytope`]: V_FB (brute-force
-/// [`hull_volume`] of the zero-moment vertex images), fz_max and the hover margin (max f_z of
-/// those images). `None` if another metric is asked for or the enumeration fails.
-pub(crate) fn fallback_metrics(p: &Platform, metrics: &[Metric]) -> Option<Vec<f64>> {
-    let verts = tiltlab_polytope::slice::box_slice_vertices(p).ok()?;
-    let f = p.force_matrix();
-    let pts: Vec<Vector3<f64>> = verts
-        .iter()
-        .map(|u| (0..p.n_rotors()).map(|k| f.column(k) * u[k]).sum())
-        .collect();
-    let fz = pts.iter().map(|x| x.z).fold(0.0, f64::max);
-    metrics
-        .iter()
-        .map(|m| match m {
-            Metric::VFB => Some(hull_volume(&pts)),
-            Metric::FzMax => Some(fz),
-            Metric::HoverMargin => Some(fz - p.weight()),
-            _ => None,
-        })
-        .collect()
-}
-
-/// Volume of the convex hull of a few points (brute force, O(n⁴)): every supporting plane
-/// through three points, deduplicated, contributes (1/3)·(distance from the centroid)·(area of
-/// the 2-D hull of the points on it). Tolerance 1e−9 of the coordinate scale. Meant for the
-/// ~10–20 vertex images of a zero-moment polytope.
-pub(crate) fn hull_volume(points: &[Vector3<f64>]) -> f64 {
-    let n = points.len();
-    if n < 4 {
-        return 0.0;
-    }
-    let scale = points.iter().map(|p| p.amax()).fold(0.0, f64::max);
-    if !(scale > 0.0 && scale.is_finite()) {
-        return 0.0;
-    }
-    let tol = 1e-9 * scale;
-    let c = points.iter().sum::<Vector3<f64>>() / n as f64;
-    let mut planes: Vec<(Vector3<f64>, f64)> = Vec::new();
-    let mut vol = 0.0;
-    for i in 0..n {
-        for j in (i + 1)..n {
-            for k in (j + 1)..n {
-                let nrm = (points[j] - points[i]).cross(&(points[k] - points[i]));
-                let len = nrm.norm();
-                if len <= 1e-12 * scale * scale {
-                    continue;
-                }
-                let mut nrm = nrm / len;
-                let mut off = nrm.dot(&points[i]);
-                let (mut above, mut below) = (false, false);
-                for p in points {
-                    let d = nrm.dot(p) - off;
-                    above |= d > tol;
-                    below |= d < -tol;
-                }
-                if above && below {
-                    continue;
-                }
-                if above {
-                    nrm = -nrm;
-                    off = -off;
-                }
-                if planes
-                    .iter()
-                    .any(|(m, o)| (m - nrm).norm() < 1e-7 && (o - off).abs() <= 10.0 * tol)
-                {
-                    continue;
-                }
-                planes.push((nrm, off));
-                let u = if nrm.x.abs() < 0.9 {
-                    nrm.cross(&Vector3::x()).normalize()
-                } else {
-                    nrm.cross(&Vector3::y()).normalize()
-                };
-                let w = nrm.cross(&u);
-                let on: Vec<(f64, f64)> = points
-                    .iter()
-                    .filter(|p| (nrm.dot(p) - off).abs() <= 10.0 * tol)
-                    .map(|p| (u.dot(p), w.dot(p)))
-                    .collect();
-                vol += (off - nrm.dot(&c)) * hull_area_2d(on) / 3.0;
-            }
-        }
-    }
-    vol
-}
-
-/// Area of the convex hull of planar points (Andrew's monotone chain).
-fn hull_area_2d(mut pts: Vec<(f64, f64)>) -> f64 {
-    if pts.len() < 3 {
-        return 0.0;
-    }
-    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
-        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
-    };
-    let mut h: Vec<(f64, f64)> = Vec::with_capacity(2 * pts.len());
-    for pass in 0..2 {
-        let start = h.len();
-        let iter: Box<dyn Iterator<Item = &(f64, f64)>> = if pass == 0 {
-            Box::new(pts.iter())
-        } else {
-            Box::new(pts.iter().rev())
-        };
-        for &p in iter {
-            while h.len() >= start + 2 && cross(h[h.len() - 2], h[h.len() - 1], p) <= 0.0 {
-                h.pop();
-            }
-            h.push(p);
-        }
-        h.pop();
-    }
-    let m = h.len();
-    (0..m)
-        .map(|i| {
-            let (a, b) = (h[i], h[(i + 1) % m]);
-            a.0 * b.1 - a.1 * b.0
-        })
-        .sum::<f64>()
-        .abs()
-        / 2.0
 }
 
 /// Metrics of the Table 2.1 hexarotor at one (α, β) in degrees (NaN on failure).
