@@ -4,7 +4,7 @@
 //! `u = A ũ_A + B ũ_B`; the moment comes from `u_A` only (`τ_c = M u_A`), and the force that can
 //! be assigned without any moment is `f_c^B = F B ũ_B = H ũ_B` with `H = F B` (2.4).
 //!
-//! Both bases are orthonormal (A from the SVD of M, B from the projector I − AAᵀ). For the β = 0
+//! Both bases are orthonormal (from the symmetric eigen-decomposition of MᵀM). For the β = 0
 //! hexarotor the thesis uses the non-orthonormal basis B = [I₃ I₃]ᵀ; both span the same space.
 
 use nalgebra::{DMatrix, Matrix3xX};
@@ -34,29 +34,23 @@ impl Decomposition {
         #[allow(non_snake_case)]
         let M = platform.moment_matrix();
         let n = platform.n_rotors();
-        // Row space from the SVD of M (accurate to ε σ_max; eigenvectors of MᵀM would square the
-        // condition number), kernel from the projector I − A Aᵀ (eigenvalues 0 or 1).
+        let mtm = DMatrix::from_fn(n, n, |i, j| M.column(i).dot(&M.column(j)));
+        let eig = mtm.symmetric_eigen();
+        // Rank from M's singular values (accurate to ε σ_max); the eigenvalues of MᵀM carry
+        // absolute noise ~ε σ_max², so they only order the eigenvectors.
         let rank = platform.moment_rank();
-        let svd = nalgebra::DMatrix::from_fn(3, n, |i, j| M[(i, j)]).svd(false, true);
-        let sv = &svd.singular_values;
-        let mut order: Vec<usize> = (0..sv.len()).collect();
-        order.sort_by(|&i, &j| sv[j].total_cmp(&sv[i]));
-        let a = match svd.v_t.as_ref() {
-            Some(vt) => DMatrix::from_fn(n, rank, |i, j| vt[(order[j], i)]),
-            None => DMatrix::zeros(n, 0),
-        };
-        let proj = DMatrix::identity(n, n) - &a * a.transpose();
-        let eig = proj.symmetric_eigen();
-        let mut korder: Vec<usize> = (0..n).collect();
-        korder.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
-        let b = DMatrix::from_fn(n, n - a.ncols(), |i, j| eig.eigenvectors[(i, korder[j])]);
-        let row_cols_len = a.ncols();
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+        let row_cols = order[..rank].to_vec();
+        let ker_cols = order[rank..].to_vec();
+        let a = DMatrix::from_fn(n, row_cols.len(), |i, j| eig.eigenvectors[(i, row_cols[j])]);
+        let b = DMatrix::from_fn(n, ker_cols.len(), |i, j| eig.eigenvectors[(i, ker_cols[j])]);
         let f = platform.force_matrix();
         let h = Matrix3xX::from_fn(b.ncols(), |i, j| {
             (0..n).map(|k| f[(i, k)] * b[(k, j)]).sum::<f64>()
         });
         Decomposition {
-            moment_rank: row_cols_len,
+            moment_rank: row_cols.len(),
             A: a,
             B: b,
             H: h,
