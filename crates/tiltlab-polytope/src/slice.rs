@@ -64,23 +64,15 @@ fn bases(cols: &[Vector3<f64>]) -> (usize, DMatrix<f64>, DMatrix<f64>) {
     if m == 0 {
         return (0, DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
     }
-    // Row space from the SVD of M (accurate to ε σ_max; the eigenvectors of MᵀM would square the
-    // condition number), kernel from the projector I − AAᵀ, whose eigenvalues are 0 or 1.
     let mat = DMatrix::from_fn(3, m, |i, j| cols[j][i]);
-    let svd = mat.svd(false, true);
-    let sv = &svd.singular_values;
+    let sv = mat.clone().svd(false, false).singular_values;
     let rank = tiltlab_model::platform::numerical_rank(sv.as_slice());
-    let Some(vt) = svd.v_t.as_ref() else {
-        return (0, DMatrix::zeros(m, 0), DMatrix::identity(m, m));
-    };
-    let mut order: Vec<usize> = (0..sv.len()).collect();
-    order.sort_by(|&i, &j| sv[j].total_cmp(&sv[i]));
-    let a = DMatrix::from_fn(m, rank, |i, j| vt[(order[j], i)]);
-    let proj = DMatrix::identity(m, m) - &a * a.transpose();
-    let eig = proj.symmetric_eigen();
-    let mut korder: Vec<usize> = (0..m).collect();
-    korder.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
-    let b = DMatrix::from_fn(m, m - rank, |i, j| eig.eigenvectors[(i, korder[j])]);
+    let gram = DMatrix::from_fn(m, m, |i, j| cols[i].dot(&cols[j]));
+    let eig = gram.symmetric_eigen();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+    let a = DMatrix::from_fn(m, rank, |i, j| eig.eigenvectors[(i, order[j])]);
+    let b = DMatrix::from_fn(m, m - rank, |i, j| eig.eigenvectors[(i, order[rank + j])]);
     (rank, a, b)
 }
 
