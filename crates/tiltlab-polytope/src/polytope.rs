@@ -922,14 +922,7 @@ impl Polytope {
         if pts.len() == self.vertices.len() {
             return Ok(self.clone());
         }
-        for (a, b) in self.crossing_pairs() {
-            let (pa, pb) = (self.vertices[a], self.vertices[b]);
-            let (da, db) = (h.signed_distance(&pa), h.signed_distance(&pb));
-            if (da < -tol && db > tol) || (da > tol && db < -tol) {
-                let t = da / (da - db);
-                pts.push(pa + (pb - pa) * t);
-            }
-        }
+        pts.extend(self.edge_crossings(h, tol));
         if pts.is_empty() {
             return Ok(Polytope::empty());
         }
@@ -950,10 +943,19 @@ impl Polytope {
         }
     }
 
-    /// Pairs of vertices whose segment may cross a plane: edges for solids and polygons, all
-    /// pairs for segments/points.
-    fn crossing_pairs(&self) -> Vec<(usize, usize)> {
-        self.edges()
+    /// Points where edges cross the plane of `h` strictly (endpoints more than `tol` on either
+    /// side), by linear interpolation.
+    fn edge_crossings<'a>(
+        &'a self,
+        h: &'a Halfspace,
+        tol: f64,
+    ) -> impl Iterator<Item = Vector3<f64>> + 'a {
+        self.edges().into_iter().filter_map(move |(a, b)| {
+            let (pa, pb) = (self.vertices[a], self.vertices[b]);
+            let (da, db) = (h.signed_distance(&pa), h.signed_distance(&pb));
+            ((da < -tol && db > tol) || (da > tol && db < -tol))
+                .then(|| pa + (pb - pa) * (da / (da - db)))
+        })
     }
 
     /// Section by the plane `{x : n·x = b}` (given as a [`Halfspace`]): a convex polygon
@@ -966,14 +968,7 @@ impl Polytope {
                 pts.push(*v);
             }
         }
-        for (a, b) in self.crossing_pairs() {
-            let (pa, pb) = (self.vertices[a], self.vertices[b]);
-            let (da, db) = (plane.signed_distance(&pa), plane.signed_distance(&pb));
-            if (da < -tol && db > tol) || (da > tol && db < -tol) {
-                let t = da / (da - db);
-                pts.push(pa + (pb - pa) * t);
-            }
-        }
+        pts.extend(self.edge_crossings(plane, tol));
         Section::from_points(*plane, &pts, tol)
     }
 

@@ -167,6 +167,39 @@ fn inside_facet(p: &Polytope, f: &Facet, x: &Vector3<f64>, tol: f64) -> bool {
     })
 }
 
+/// The one critical point of the angle from e₃ along the segment `a + t d`, t ∈ [0, 1]:
+/// `dz|a|² − z₀ a·d + t (dz a·d − z₀|d|²) = 0`.
+fn angle_critical_point(a: &Vector3<f64>, d: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let (z0, dz) = (a.z, d.z);
+    let den = dz * a.dot(d) - z0 * d.norm_squared();
+    if den == 0.0 {
+        return None;
+    }
+    let t = (z0 * a.dot(d) - dz * a.norm_squared()) / den;
+    (0.0..=1.0).contains(&t).then(|| a + d * t)
+}
+
+/// Points where the segment `a + t d` crosses the sphere ‖x‖ = r, for t ∈ [−slack, 1 + slack]
+/// (clamped to the segment).
+fn sphere_crossings(
+    a: &Vector3<f64>,
+    d: &Vector3<f64>,
+    r: f64,
+    slack: f64,
+) -> [Option<Vector3<f64>>; 2] {
+    let (qa, qb, qc) = (d.norm_squared(), 2.0 * a.dot(d), a.norm_squared() - r * r);
+    let disc = qb * qb - 4.0 * qa * qc;
+    if qa <= 0.0 || disc < 0.0 {
+        return [None, None];
+    }
+    let sq = disc.sqrt();
+    [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)].map(|t| {
+        (-slack..=1.0 + slack)
+            .contains(&t)
+            .then(|| a + d * t.clamp(0.0, 1.0))
+    })
+}
+
 /// Exact maximum hover tilt of a force polytope `p` (containing 0) for weight `weight` (N).
 pub fn max_hover_tilt(p: &Polytope, weight: f64) -> HoverTilt {
     let none = HoverTilt {
@@ -215,27 +248,12 @@ pub fn max_hover_tilt(p: &Polytope, weight: f64) -> HoverTilt {
     for (i, j) in p.edges() {
         let a = p.vertices()[i];
         let d = p.vertices()[j] - a;
-        // critical point of the angle along the segment
-        let (z0, dz) = (a.z, d.z);
-        let den = dz * a.dot(&d) - z0 * d.norm_squared();
-        if den != 0.0 {
-            let t = (z0 * a.dot(&d) - dz * a.norm_squared()) / den;
-            if (0.0..=1.0).contains(&t) {
-                push_best(a + d * t);
-            }
+        if let Some(x) = angle_critical_point(&a, &d) {
+            push_best(x);
         }
-        // crossings with the sphere
-        let (qa, qb, qc) = (d.norm_squared(), 2.0 * a.dot(&d), a.norm_squared() - r * r);
-        let disc = qb * qb - 4.0 * qa * qc;
-        if qa > 0.0 && disc >= 0.0 {
-            let sq = disc.sqrt();
-            for t in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
-                if (-1e-12..=1.0 + 1e-12).contains(&t) {
-                    let x = a + d * t.clamp(0.0, 1.0);
-                    push_best(x);
-                    push_all(x);
-                }
-            }
+        for x in sphere_crossings(&a, &d, r, 1e-12).into_iter().flatten() {
+            push_best(x);
+            push_all(x);
         }
     }
     for f in p.facets().iter().filter(|f| !f.sliver) {
@@ -299,23 +317,11 @@ fn flat_hover_tilt(p: &Polytope, r: f64) -> HoverTilt {
     for i in 0..k {
         let a = verts[i];
         let d = verts[(i + 1) % k] - a;
-        let (z0, dz) = (a.z, d.z);
-        let den = dz * a.dot(&d) - z0 * d.norm_squared();
-        if den != 0.0 {
-            let t = (z0 * a.dot(&d) - dz * a.norm_squared()) / den;
-            if (0.0..=1.0).contains(&t) {
-                consider(a + d * t);
-            }
+        if let Some(x) = angle_critical_point(&a, &d) {
+            consider(x);
         }
-        let (qa, qb, qc) = (d.norm_squared(), 2.0 * a.dot(&d), a.norm_squared() - r * r);
-        let disc = qb * qb - 4.0 * qa * qc;
-        if qa > 0.0 && disc >= 0.0 {
-            let sq = disc.sqrt();
-            for t in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
-                if (0.0..=1.0).contains(&t) {
-                    consider(a + d * t);
-                }
-            }
+        for x in sphere_crossings(&a, &d, r, 0.0).into_iter().flatten() {
+            consider(x);
         }
     }
     // the plane's circle: its lowest point, if inside the polygon

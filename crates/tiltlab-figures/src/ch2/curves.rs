@@ -70,6 +70,40 @@ fn note_routes(out: &mut Output, name: &str, gap: f64, n: usize) {
 }
 
 /// A vertical line at the hover limit α_CD.
+/// Points `(α_deg, value)` of one curve.
+type Curve = Vec<(f64, f64)>;
+
+/// The curve of one Chapter 2 metric over α with the case bands, the hover limit and its located
+/// maximum (Figs 2.3, 2.8): `(name, equation, unit)`, `(closed-form curve, general-route dots)`,
+/// `(α_max, value_max)`.
+fn single_metric_plot(
+    title: &str,
+    (name, eq, unit): (&str, &str, &str),
+    (curve, dots): (Curve, Curve),
+    (a_max, v_max): (f64, f64),
+) -> LinePlot {
+    LinePlot {
+        title: title.into(),
+        x_label: ALPHA_LABEL.into(),
+        y_label: format!("{name} [{unit}]"),
+        series: vec![
+            Series::line(format!("{name}, closed form ({eq})"), curve).with_color(0),
+            Series::markers(format!("{name}, general route (every 2°)"), dots).with_color(3),
+        ],
+        markers: vec![Marker::new(
+            a_max,
+            v_max,
+            format!("max {v_max:.0} {unit} at {a_max:.2}°"),
+        )],
+        bands: case_bands(),
+        vlines: vec![hover_limit_line()],
+        x_range: Some((0.0, 90.0)),
+        y_range: Some((0.0, v_max * 1.12)),
+        legend: LegendPosition::UpperLeft,
+        ..Default::default()
+    }
+}
+
 fn hover_limit_line() -> VLine {
     let b = boundaries_deg(G);
     VLine {
@@ -340,27 +374,12 @@ pub(super) fn fig_2_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         90.0 - b[2]
     ));
 
-    let plot = LinePlot {
-        title: "Fig 2.3: hover-section area A_FBh(α), cases A–D".into(),
-        x_label: ALPHA_LABEL.into(),
-        y_label: "A_FBh [N²]".into(),
-        series: vec![
-            Series::line("A_FBh, closed form (2.11)", points(&rows, false, f)).with_color(0),
-            Series::markers("A_FBh, general route (every 2°)", general_dots(&rows, f))
-                .with_color(3),
-        ],
-        markers: vec![Marker::new(
-            a_max,
-            v_max,
-            format!("max {v_max:.0} N² at {a_max:.2}°"),
-        )],
-        bands: case_bands(),
-        vlines: vec![hover_limit_line()],
-        x_range: Some((0.0, 90.0)),
-        y_range: Some((0.0, v_max * 1.12)),
-        legend: LegendPosition::UpperLeft,
-        ..Default::default()
-    };
+    let plot = single_metric_plot(
+        "Fig 2.3: hover-section area A_FBh(α), cases A–D",
+        ("A_FBh", "2.11", "N²"),
+        (points(&rows, false, f), general_dots(&rows, f)),
+        (a_max, v_max),
+    );
     out.picture(line_plot(&ctx.dir.join("plot"), &plot))?;
     Ok(())
 }
@@ -601,27 +620,12 @@ pub(super) fn fig_2_8(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         b[2]
     ));
 
-    let plot = LinePlot {
-        title: "Fig 2.8: extra-hovering control force volume V_FBh(α), cases A–D".into(),
-        x_label: ALPHA_LABEL.into(),
-        y_label: "V_FBh [N³]".into(),
-        series: vec![
-            Series::line("V_FBh, closed form (2.12)", points(&rows, false, f)).with_color(0),
-            Series::markers("V_FBh, general route (every 2°)", general_dots(&rows, f))
-                .with_color(3),
-        ],
-        markers: vec![Marker::new(
-            a_max,
-            v_max,
-            format!("max {v_max:.0} N³ at {a_max:.2}°"),
-        )],
-        bands: case_bands(),
-        vlines: vec![hover_limit_line()],
-        x_range: Some((0.0, 90.0)),
-        y_range: Some((0.0, v_max * 1.12)),
-        legend: LegendPosition::UpperLeft,
-        ..Default::default()
-    };
+    let plot = single_metric_plot(
+        "Fig 2.8: extra-hovering control force volume V_FBh(α), cases A–D",
+        ("V_FBh", "2.12", "N³"),
+        (points(&rows, false, f), general_dots(&rows, f)),
+        (a_max, v_max),
+    );
     out.picture(line_plot(&ctx.dir.join("plot"), &plot))?;
     Ok(())
 }
