@@ -1,14 +1,17 @@
 //! `cargo xtask` — project automation (alias in `.cargo/config.toml`, built in release).
 //!
 //! ```text
-//! cargo xtask reproduce-figures [--out DIR] [--only ID ...] [--quick] [--list]
+//! cargo xtask reproduce-figures [--out DIR] [--only ID ...] [--quick] [--nn-thesis-size] [--list]
 //! ```
 //!
 //! Regenerates every thesis figure and table registered in `tiltlab_figures::registry()` into
 //! `DIR/<id>/` (default `figures/` at the project root, whatever the current directory), then
 //! writes `DIR/manifest.json` listing every output, the notes and the comparisons with the
 //! thesis. `--only` runs a subset (the manifest keeps the other entries of a previous run);
-//! `--quick` uses coarse grids (seconds instead of minutes); `--list` prints the registry.
+//! `--quick` uses coarse grids (seconds instead of minutes); `--nn-thesis-size` trains the
+//! learned Chapter 5 networks of the `-nn` figures at the thesis's size (4×1024, 500 epochs:
+//! hours on 2 cores) instead of the small default (2×64, 50 epochs); `--list` prints the
+//! registry.
 //! Progress goes to stderr. Exit status 1 if any generator failed, 2 on bad arguments.
 
 use std::path::{Path, PathBuf};
@@ -28,6 +31,7 @@ struct Args {
     out: PathBuf,
     only: Vec<String>,
     quick: bool,
+    nn_thesis_size: bool,
     list: bool,
 }
 
@@ -36,6 +40,7 @@ fn parse(mut it: impl Iterator<Item = String>) -> anyhow::Result<Args> {
         out: project_root().join("figures"),
         only: Vec::new(),
         quick: false,
+        nn_thesis_size: false,
         list: false,
     };
     let mut in_only = false;
@@ -56,10 +61,14 @@ fn parse(mut it: impl Iterator<Item = String>) -> anyhow::Result<Args> {
                 in_only = false;
                 a.quick = true
             }
+            "--nn-thesis-size" => {
+                in_only = false;
+                a.nn_thesis_size = true
+            }
             "--list" => a.list = true,
             "-h" | "--help" => {
                 println!(
-                    "cargo xtask reproduce-figures [--out DIR] [--only ID ...] [--quick] [--list]"
+                    "cargo xtask reproduce-figures [--out DIR] [--only ID ...] [--quick] [--nn-thesis-size] [--list]"
                 );
                 std::process::exit(0);
             }
@@ -109,7 +118,13 @@ fn reproduce(args: Args) -> anyhow::Result<bool> {
                 eprintln!("      {}: {msg}", spec.id);
             }
         };
-        let rec = tiltlab_figures::registry::run_one(spec, &args.out, args.quick, &progress);
+        let rec = tiltlab_figures::registry::run_one_with(
+            spec,
+            &args.out,
+            args.quick,
+            args.nn_thesis_size,
+            &progress,
+        );
         match &rec.result {
             Ok(o) => eprintln!(
                 "      done in {:.2} s, {} files{}",
@@ -150,7 +165,7 @@ fn main() {
         Some("reproduce-figures") => parse(it).and_then(reproduce),
         _ => {
             eprintln!(
-                "usage: cargo xtask reproduce-figures [--out DIR] [--only ID ...] [--quick] [--list]"
+                "usage: cargo xtask reproduce-figures [--out DIR] [--only ID ...] [--quick] [--nn-thesis-size] [--list]"
             );
             std::process::exit(2);
         }

@@ -120,10 +120,26 @@ pub struct LorenzArgs {
     /// The closed loop.
     #[arg(value_enum)]
     pub r#loop: LorenzLoop,
-    /// The contraction metric to certify. The loop runs with the analytic or SDP metric; with
-    /// `nn` it runs with the analytic one (the library's loops need the metric's potential u_f).
+    /// The contraction metric and controller: the analytic metric, the SDP metric (feature
+    /// `sdp`), or `nn` — the learned networks of §5.4.4 (metric 𝒫 on (5.52)–(5.53), then
+    /// u_f(x) and u_f(y) on (5.54)), trained here (or loaded with `--load-nn`); the loop runs
+    /// with them at κ = ρ/2 of the learned ρ.
     #[arg(long, value_enum, default_value_t = LorenzMetricArg::Analytic)]
     pub metric: LorenzMetricArg,
+    /// With `--metric nn`: train the thesis's 4×1024 networks for 500 epochs (hours) instead
+    /// of the default 2×64, 50 epochs.
+    #[arg(long)]
+    pub nn_thesis_size: bool,
+    /// With `--metric nn`: epochs of each network (overrides the size's default).
+    #[arg(long, value_name = "N")]
+    pub nn_epochs: Option<usize>,
+    /// With `--metric nn`: write the trained networks to this JSON file
+    /// (`LearnedLorenz::to_json`).
+    #[arg(long, value_name = "FILE")]
+    pub save_nn: Option<std::path::PathBuf>,
+    /// With `--metric nn`: load the networks from this JSON file instead of training.
+    #[arg(long, value_name = "FILE")]
+    pub load_nn: Option<std::path::PathBuf>,
     /// Number of estimated parameters of the adaptive loop: 1 (φᵀ = [−x₂], ϑ = 1) or 2
     /// (φᵀ = [−x₂, x₂ − x₁], ϑ = (1, 0.5)); adaptive only (default 1).
     #[arg(long, value_name = "D", value_parser = clap::value_parser!(u8).range(1..=2))]
@@ -136,8 +152,8 @@ pub struct LorenzArgs {
     /// exact convergence θ̂ → ϑ; the thesis's 0.01 biases θ̂ towards 0.
     #[arg(long, value_name = "SIGMA", default_value_t = 0.0, value_parser = finite_f64)]
     pub sigma_mod: f64,
-    /// Seed of the noise (default: the experiment's, 5) and of the neural metric's training
-    /// (default 0).
+    /// Seed of the noise (default: the experiment's, 5) and of the networks' training
+    /// (default 3).
     #[arg(long, value_name = "S")]
     pub seed: Option<u64>,
     /// Index of the plant initial state x₀ (0..=9, the ten runs of Fig. 5.7).

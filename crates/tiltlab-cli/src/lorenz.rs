@@ -2,11 +2,11 @@
 //! (5.37), noisy output feedback of §5.4.5.2) from [`LorenzExperiment::thesis_choice`], and the
 //! certificate report of the chosen contraction metric on the certificate box.
 //!
-//! The library's Lorenz runs take a [`tiltlab_contraction::LorenzMetric`] (P̃ constant in the
-//! straightening coordinates) and its potential u_f: the analytic one, or with the cargo
-//! feature `sdp` the SDP's. A learned metric has no feedback potential of its own, so with
-//! `--metric nn` the loop runs with the analytic metric, the learned metric's certificate is
-//! reported (honestly, negative margins included) and the `notes` field says so.
+//! `--metric analytic` runs [`LorenzExperiment`]'s analytic metric and potential, `--metric
+//! sdp` (cargo feature `sdp`) the SDP metric P̃ in the straightening coordinates with its
+//! potential, and `--metric nn` the learned networks of [`tiltlab_contraction::learned`]
+//! (trained, or loaded with `--load-nn`): the loop runs with the learned metric and potentials
+//! at κ = ρ/2, and the learned certificate is reported honestly (negative margins included).
 
 use std::io::Write;
 
@@ -16,8 +16,8 @@ use tiltlab_contraction::certificate::{
     CertificateOptions, Samples, assumption_5_3_2, certify, output_integrability,
 };
 use tiltlab_contraction::controllers::{ClosedLoopRun, LorenzExperiment};
+use tiltlab_contraction::learned::{LearnedLorenz, LearnedLorenzConfig, train_lorenz};
 use tiltlab_contraction::lorenz::{LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin};
-use tiltlab_contraction::nn::{MetricTrainingConfig, train_metric};
 use tiltlab_contraction::{CertificateReport, Check};
 
 use crate::cli::{LorenzArgs, LorenzLoop, LorenzMetricArg};
@@ -44,7 +44,7 @@ fn summary<const N: usize, const M: usize, const D: usize>(
 
 /// The JSON key of a certificate check, from the start of its library name.
 fn margin_key(name: &str) -> &'static str {
-    const KEYS: [(&str, &str); 8] = [
+    const KEYS: [(&str, &str); 10] = [
         ("pd", "pd_margin"),
         ("bounded", "upper_bound_margin"),
         ("Ass. 5.2.1", "contraction_margin"),
@@ -53,6 +53,8 @@ fn margin_key(name: &str) -> &'static str {
         ("Killing", "killing_margin"),
         ("integrability", "integrability_margin"),
         ("output integrability", "output_integrability_margin"),
+        ("Thm 5.4.2 as printed", "thm_5_4_2_printed_margin"),
+        ("Thm 5.4.2 corrected", "thm_5_4_2_corrected_margin"),
     ];
     KEYS.iter()
         .find(|(prefix, _)| name.starts_with(prefix))
@@ -72,6 +74,19 @@ fn validate(args: &LorenzArgs) -> Result<()> {
              `cargo run -p tiltlab-cli --features sdp -- lorenz ...` (links the system OpenBLAS, \
              apt `libopenblas-dev`), or use --metric analytic|nn"
         );
+    }
+    let nn_only = args.nn_thesis_size
+        || args.nn_epochs.is_some()
+        || args.save_nn.is_some()
+        || args.load_nn.is_some();
+    if nn_only && args.metric != LorenzMetricArg::Nn {
+        bail!("--nn-thesis-size, --nn-epochs, --save-nn and --load-nn apply to --metric nn only");
+    }
+    if args.load_nn.is_some() && (args.nn_thesis_size || args.nn_epochs.is_some()) {
+        bail!("--load-nn loads trained networks: --nn-thesis-size/--nn-epochs do not apply");
+    }
+    if args.nn_epochs == Some(0) {
+        bail!("--nn-epochs must be at least 1");
     }
     if args.noise < 0.0 {
         bail!("--noise must be >= 0, got {}", args.noise);
@@ -185,6 +200,79 @@ fn solve_sdp(ex: &mut LorenzExperiment) -> Result<Value> {
     }))
 }
 
+/// The learned networks: loaded from `--load-nn`, or trained (`--nn-thesis-size`,
+/// `--nn-epochs`, seed `seed`) with a progress line per epoch on stderr, and saved to
+/// `--save-nn`; plus the training summary for the JSON output.
+fn learned_networks(
+    ex: &LorenzExperiment,
+    args: &LorenzArgs,
+    seed: u64,
+) -> Result<(LearnedLorenz, Value)> {
+    if let Some(path) = &args.load_nn {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow::anyhow!("--load-nn {}: {e}", path.display()))?;
+        let l = LearnedLorenz::from_json(&text)
+            .map_err(|e| anyhow::anyhow!("--load-nn {}: {e}", path.display()))?;
+        let c = l.metric.constants();
+        let t = json!({
+            "loaded_from": path.display().to_string(),
+            "rho": c.rho(), "lambda": c.lambda(), "epsilon": c.epsilon(),
+            "p_lower": c.p_lower(), "kappa": l.kappa,
+        });
+        return Ok((l, t));
+    }
+    let mut config = if args.nn_thesis_size {
+        LearnedLorenzConfig::thesis(seed)
+    } else {
+        LearnedLorenzConfig::small(seed)
+    };
+    if let Some(e) = args.nn_epochs {
+        config.metric.epochs = e;
+        config.potential.epochs = e;
+    }
+    let quiet = args.json;
+    let t0 = std::time::Instant::now();
+    let l = train_lorenz(ex, &config, &|stage, epoch, loss| {
+        if !quiet {
+            eprintln!(
+                "training {} network: epoch {}, validation loss {loss:.4e}",
+                stage.name(),
+                epoch + 1
+            );
+        }
+    })?;
+    let seconds = t0.elapsed().as_secs_f64();
+    if let Some(path) = &args.save_nn {
+        std::fs::write(path, l.to_json()?)
+            .map_err(|e| anyhow::anyhow!("--save-nn {}: {e}", path.display()))?;
+    }
+    let c = l.metric.constants();
+    let summary = |s: &tiltlab_contraction::learned::TrainingSummary| {
+        json!({
+            "returned_epoch": s.returned_epoch,
+            "training_loss": s.training_loss,
+            "validation_loss": s.validation_loss,
+            "initial_validation_loss": s.initial_validation_loss,
+        })
+    };
+    let t = json!({
+        "hidden": config.metric.hidden,
+        "epochs": config.metric.epochs,
+        "seed": seed,
+        "seconds": seconds,
+        "metric": summary(&l.metric_training),
+        "feedback_potential": summary(&l.feedback_training),
+        "output_potential": summary(&l.output_training),
+        "rho": c.rho(),
+        "lambda": c.lambda(),
+        "epsilon": c.epsilon(),
+        "p_lower": c.p_lower(),
+        "kappa": l.kappa,
+        "saved_to": args.save_nn.as_ref().map(|p| p.display().to_string()),
+    });
+    Ok((l, t))
+}
+
 /// Runs `tiltlab lorenz`.
 ///
 /// # Errors
@@ -193,7 +281,7 @@ pub fn run(args: &LorenzArgs) -> Result<()> {
     validate(args)?;
     let mut ex = LorenzExperiment::thesis_choice();
     let noise_seed = args.seed.unwrap_or(ex.seed);
-    let nn_seed = args.seed.unwrap_or(0);
+    let nn_seed = args.seed.unwrap_or(3);
     let mut notes: Vec<String> = Vec::new();
     let params = match args.r#loop {
         LorenzLoop::Adaptive => Some(args.params.unwrap_or(1)),
@@ -225,61 +313,57 @@ pub fn run(args: &LorenzArgs) -> Result<()> {
         );
     }
 
-    let summary = match args.r#loop {
-        LorenzLoop::Adaptive if params == Some(2) => {
+    let (learned, training) = if args.metric == LorenzMetricArg::Nn {
+        let (l, t) = learned_networks(&ex, args, nn_seed)?;
+        notes.push(format!(
+            "the closed loop ran with the learned networks (metric 𝒫, u_f(x), u_f(y) with \
+             y = x₁) at kappa = rho/2 = {} of the learned rho; the certificate is the learned \
+             one with the learned rho, lambda, epsilon, p_lower",
+            l.kappa
+        ));
+        (Some(l), t)
+    } else {
+        (None, Value::Null)
+    };
+    if let Some(l) = &learned {
+        let c = l.metric.constants();
+        ex.rho = c.rho();
+        ex.lambda = c.lambda();
+        ex.kappa = l.kappa;
+    }
+    if args.r#loop == LorenzLoop::OutputFeedback && args.noise > 0.0 {
+        ex.sigma_y = args.noise;
+        ex.sigma_u = args.noise;
+        ex.seed = noise_seed;
+    }
+    let summary = match (&learned, args.r#loop) {
+        (Some(l), LorenzLoop::Adaptive) if params == Some(2) => {
+            summary(&l.run_adaptive_two(&ex, args.run, args.sigma_mod)?, true)
+        }
+        (Some(l), LorenzLoop::Adaptive) => {
+            summary(&l.run_adaptive_one(&ex, args.run, args.sigma_mod)?, true)
+        }
+        (Some(l), LorenzLoop::OutputFeedback) if args.noise > 0.0 => {
+            summary(&l.run_output_feedback_noisy(&ex, args.run)?, false)
+        }
+        (Some(l), LorenzLoop::OutputFeedback) => {
+            summary(&l.run_output_feedback(&ex, args.run)?, false)
+        }
+        (None, LorenzLoop::Adaptive) if params == Some(2) => {
             summary(&ex.run_adaptive_two(args.run, args.sigma_mod)?, true)
         }
-        LorenzLoop::Adaptive => summary(&ex.run_adaptive_one(args.run, args.sigma_mod)?, true),
-        LorenzLoop::OutputFeedback if args.noise > 0.0 => {
-            ex.sigma_y = args.noise;
-            ex.sigma_u = args.noise;
-            ex.seed = noise_seed;
+        (None, LorenzLoop::Adaptive) => {
+            summary(&ex.run_adaptive_one(args.run, args.sigma_mod)?, true)
+        }
+        (None, LorenzLoop::OutputFeedback) if args.noise > 0.0 => {
             summary(&ex.run_output_feedback_noisy(args.run)?, false)
         }
-        LorenzLoop::OutputFeedback => summary(&ex.run_output_feedback(args.run)?, false),
+        (None, LorenzLoop::OutputFeedback) => summary(&ex.run_output_feedback(args.run)?, false),
     };
-    if args.sigma_mod > 0.0 {
-        notes.push(format!(
-            "sigma-modification {} leaks theta_hat towards 0: theta_hat is biased and the error \
-             does not converge exactly",
-            args.sigma_mod
-        ));
-    }
-
     let samples = ex.certificate_box(args.grid)?;
-    let mut training = Value::Null;
-    let report = match args.metric {
-        LorenzMetricArg::Analytic | LorenzMetricArg::Sdp => {
-            analytic_certificate(&ex, args, &samples)?
-        }
-        LorenzMetricArg::Nn => {
-            let config = MetricTrainingConfig {
-                seed: nn_seed,
-                ..MetricTrainingConfig::default()
-            };
-            let trained = train_metric(&ex.system, psi_sin, &config, &|_, _| {})?;
-            let c = trained.metric.constants();
-            training = json!({
-                "hidden": config.hidden,
-                "epochs": config.epochs,
-                "seed": nn_seed,
-                "returned_epoch": trained.epoch,
-                "training_loss": trained.training.loss,
-                "validation_loss": trained.validation.loss,
-                "rho": c.rho(),
-                "lambda": c.lambda(),
-                "epsilon": c.epsilon(),
-                "p_lower": c.p_lower(),
-            });
-            notes.push(
-                "the library's Lorenz closed loops take the analytic metric and its potential \
-                 u_f (a learned metric has none): the loop ran with the analytic metric; the \
-                 certificate is the learned metric's, with its learned rho, lambda, epsilon, \
-                 p_lower"
-                    .to_string(),
-            );
-            trained.metric.certificate(&ex.system, &psi_sin, &samples)
-        }
+    let report = match &learned {
+        Some(l) => l.certificate(&ex, &samples),
+        None => analytic_certificate(&ex, args, &samples)?,
     };
 
     let mut obj = serde_json::Map::new();

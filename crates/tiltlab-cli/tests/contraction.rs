@@ -177,26 +177,86 @@ fn sdp_metric_runs_the_adaptive_loop_and_certifies() {
     assert_eq!(out.status.code(), Some(2));
 }
 
-/// The small default network (2×64, 50 epochs) trains in a few seconds (the contraction crate is
-/// optimised in every profile); its certificate is reported as it is, and the loop runs with
-/// the analytic metric, which `notes` says.
+/// The small default networks (2×64, 50 epochs) train in seconds (the contraction crate is
+/// optimised in every profile); the loop runs with them and their certificate is reported as
+/// it is (a learned potential is never exactly integrable: negative integrability margin).
 #[test]
-fn nn_metric_reports_its_own_certificate() {
+fn nn_networks_run_the_loop_and_report_their_own_certificate() {
     let v = json(&[
         "lorenz", "adaptive", "--metric", "nn", "--seed", "3", "--json",
     ]);
     assert_eq!(v["metric"], "nn");
     assert!(num(&v, "final_error") <= 1e-7, "{v}");
-    for key in ["pd_margin", "contraction_margin", "killing_margin"] {
+    let theta = v["theta_hat"][0].as_f64().expect("theta_hat");
+    assert!((theta - 1.0).abs() <= 1e-6, "{v}");
+    for key in [
+        "pd_margin",
+        "contraction_margin",
+        "killing_margin",
+        "closed_loop_margin",
+        "output_integrability_margin",
+        "thm_5_4_2_corrected_margin",
+    ] {
         assert!(margin(&v, key).is_finite(), "`{key}` in {v}");
     }
-    assert_eq!(v["certificate"].as_array().expect("checks").len(), 3);
+    assert!(margin(&v, "integrability_margin") < 0.0, "{v}");
+    assert_eq!(v["certificate"].as_array().expect("checks").len(), 9);
     assert!(v["training"]["rho"].is_number(), "{v}");
+    let kappa = v["settings"]["kappa"].as_f64().expect("kappa");
+    let rho = v["training"]["rho"].as_f64().expect("rho");
+    assert!((kappa - 0.5 * rho).abs() <= 1e-12 * rho, "{v}");
     let notes = v["notes"].as_array().expect("notes");
     assert!(
         notes
             .iter()
-            .any(|n| n.as_str().is_some_and(|s| s.contains("analytic metric"))),
+            .any(|n| n.as_str().is_some_and(|s| s.contains("learned networks"))),
         "{v}"
     );
+}
+
+/// `--save-nn` then `--load-nn` reproduces the run bit for bit without training again; the
+/// nn-only options are refused with other metrics.
+#[test]
+fn nn_networks_save_and_load() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = dir.path().join("nets.json");
+    let file_s = file.to_str().expect("utf-8 path");
+    let a = json(&[
+        "lorenz",
+        "output-feedback",
+        "--metric",
+        "nn",
+        "--nn-epochs",
+        "5",
+        "--save-nn",
+        file_s,
+        "--json",
+    ]);
+    let b = json(&[
+        "lorenz",
+        "output-feedback",
+        "--metric",
+        "nn",
+        "--load-nn",
+        file_s,
+        "--json",
+    ]);
+    assert_eq!(a["final_error"], b["final_error"], "{a} vs {b}");
+    assert_eq!(a["settings"]["kappa"], b["settings"]["kappa"]);
+    assert!(b["training"]["loaded_from"].is_string(), "{b}");
+    for bad in [
+        vec!["lorenz", "adaptive", "--nn-epochs", "5"],
+        vec!["lorenz", "adaptive", "--metric", "nn", "--nn-epochs", "0"],
+        vec![
+            "lorenz",
+            "adaptive",
+            "--metric",
+            "nn",
+            "--load-nn",
+            "/nonexistent/x.json",
+        ],
+    ] {
+        let out = tiltlab(&bad);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+    }
 }

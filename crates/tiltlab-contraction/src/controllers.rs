@@ -51,8 +51,7 @@ use tiltlab_sim::{Dopri5, Dopri5Settings, Purpose, RhsError, Rk4, Stream, ode_fn
 use crate::ContractionError;
 use crate::lorenz::{Lorenz, LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin};
 use crate::metric::{
-    FeedbackPotential, LorenzMetric, LorenzOutputPotential, Metric, OutputPotential,
-    symmetric_eigenvalues,
+    FeedbackPotential, LorenzMetric, Metric, OutputPotential, symmetric_eigenvalues,
 };
 use crate::system::{
     ControlAffine, FnField, MatchedUncertainty, VectorField, check_finite_vec, reference_jacobian,
@@ -1063,7 +1062,8 @@ impl LorenzExperiment {
             })
     }
 
-    /// The synchronisation run (5.13) from `x0[run]` (noise-free, DOPRI5).
+    /// The synchronisation run (5.13) from `x0[run]` (noise-free, DOPRI5) with the analytic
+    /// metric's potential and κ.
     ///
     /// # Errors
     /// [`ContractionError::Dimension`] for a run index out of range; otherwise as
@@ -1072,7 +1072,22 @@ impl LorenzExperiment {
         &self,
         run: usize,
     ) -> Result<ClosedLoopRun<3, 1, 0>, ContractionError> {
-        let controller = SynchronisationController::new(self.kappa, self.metric)?;
+        self.run_synchronisation_with(self.metric, self.kappa, run)
+    }
+
+    /// The synchronisation run (5.13) from `x0[run]` with any potential u_f and gain κ (e.g.
+    /// a learned one, [`crate::learned::LearnedLorenz`]).
+    ///
+    /// # Errors
+    /// As [`LorenzExperiment::run_synchronisation`]; [`ContractionError::BadParameter`] for a
+    /// bad κ.
+    pub fn run_synchronisation_with<U: FeedbackPotential<3, 1>>(
+        &self,
+        potential: U,
+        kappa: f64,
+        run: usize,
+    ) -> Result<ClosedLoopRun<3, 1, 0>, ContractionError> {
+        let controller = SynchronisationController::new(kappa, potential)?;
         let mut solver = Dopri5::<6>::new(tight_dopri5_settings())?;
         simulate_synchronisation(
             &self.system,
@@ -1086,7 +1101,7 @@ impl LorenzExperiment {
     }
 
     /// The one-parameter adaptive run (5.20) with φᵀ = [−x₂], ϑ = 1 and σ-modification `sigma`
-    /// (pass [`LorenzExperiment::sigma_mod`] for the SPEC-NOTES value).
+    /// (pass [`LorenzExperiment::sigma_mod`] for the SPEC-NOTES value), analytic metric.
     ///
     /// # Errors
     /// As [`LorenzExperiment::run_synchronisation`] and [`simulate_adaptive`].
@@ -1095,29 +1110,19 @@ impl LorenzExperiment {
         run: usize,
         sigma: f64,
     ) -> Result<ClosedLoopRun<3, 1, 1>, ContractionError> {
-        let controller = AdaptiveController::new(
-            self.kappa,
-            SMatrix::<f64, 1, 1>::identity() * self.gamma,
-            sigma,
-            self.metric,
-        )?;
-        let mut solver = Dopri5::<7>::new(tight_dopri5_settings())?;
-        simulate_adaptive(
-            &self.system,
+        self.run_adaptive_with::<_, _, 1, 7>(
             &self.metric,
-            &controller,
-            &LorenzRegressor::one_parameter(),
-            &SVector::from(THETA_TRUE_ONE),
-            &psi_sin,
-            &self.z0,
-            &self.x0_at(run)?,
-            &SVector::zeros(),
-            &SimSettings::new(self.t_end),
-            &mut solver,
+            self.metric,
+            self.kappa,
+            LorenzRegressor::one_parameter(),
+            THETA_TRUE_ONE,
+            run,
+            sigma,
         )
     }
 
-    /// The two-parameter adaptive run (5.20) with φᵀ = [−x₂, x₂ − x₁], ϑ = (1, 0.5).
+    /// The two-parameter adaptive run (5.20) with φᵀ = [−x₂, x₂ − x₁], ϑ = (1, 0.5), analytic
+    /// metric.
     ///
     /// # Errors
     /// As [`LorenzExperiment::run_adaptive_one`].
@@ -1126,19 +1131,53 @@ impl LorenzExperiment {
         run: usize,
         sigma: f64,
     ) -> Result<ClosedLoopRun<3, 1, 2>, ContractionError> {
-        let controller = AdaptiveController::new(
-            self.kappa,
-            SMatrix::<f64, 2, 2>::identity() * self.gamma,
-            sigma,
+        self.run_adaptive_with::<_, _, 2, 8>(
+            &self.metric,
             self.metric,
+            self.kappa,
+            LorenzRegressor::two_parameters(),
+            THETA_TRUE_TWO,
+            run,
+            sigma,
+        )
+    }
+
+    /// The adaptive run (5.20) with any metric P (in (5.20b)), potential u_f and gain κ, `D`
+    /// parameters (`S = 6 + D` stacked states), Γ = [`LorenzExperiment::gamma`] I, θ̂(0) = 0.
+    ///
+    /// # Errors
+    /// As [`LorenzExperiment::run_adaptive_one`].
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "metric, potential, gain, regressor, truth, run, σ"
+    )]
+    pub fn run_adaptive_with<Mt, U, const D: usize, const S: usize>(
+        &self,
+        metric: &Mt,
+        potential: U,
+        kappa: f64,
+        regressor: LorenzRegressor<D>,
+        theta_true: [f64; D],
+        run: usize,
+        sigma: f64,
+    ) -> Result<ClosedLoopRun<3, 1, D>, ContractionError>
+    where
+        Mt: Metric<3> + ?Sized,
+        U: FeedbackPotential<3, 1>,
+    {
+        let controller = AdaptiveController::new(
+            kappa,
+            SMatrix::<f64, D, D>::identity() * self.gamma,
+            sigma,
+            potential,
         )?;
-        let mut solver = Dopri5::<8>::new(tight_dopri5_settings())?;
+        let mut solver = Dopri5::<S>::new(tight_dopri5_settings())?;
         simulate_adaptive(
             &self.system,
-            &self.metric,
+            metric,
             &controller,
-            &LorenzRegressor::two_parameters(),
-            &SVector::from(THETA_TRUE_TWO),
+            &regressor,
+            &SVector::from(theta_true),
             &psi_sin,
             &self.z0,
             &self.x0_at(run)?,
@@ -1148,13 +1187,7 @@ impl LorenzExperiment {
         )
     }
 
-    fn output_controller(
-        &self,
-    ) -> Result<OutputFeedbackController<LorenzOutputPotential>, ContractionError> {
-        OutputFeedbackController::new(self.kappa, self.metric.output_potential()?)
-    }
-
-    /// The output-feedback run (5.37), y = x₁ (noise-free, DOPRI5).
+    /// The output-feedback run (5.37), y = x₁ (noise-free, DOPRI5), analytic potential.
     ///
     /// # Errors
     /// As [`LorenzExperiment::run_synchronisation`]; [`ContractionError::BadParameter`] if the
@@ -1163,10 +1196,24 @@ impl LorenzExperiment {
         &self,
         run: usize,
     ) -> Result<ClosedLoopRun<3, 1, 0>, ContractionError> {
+        self.run_output_feedback_with(self.metric.output_potential()?, self.kappa, run)
+    }
+
+    /// The output-feedback run (5.37), y = x₁, with any output potential u_f(y) and gain κ.
+    ///
+    /// # Errors
+    /// As [`LorenzExperiment::run_synchronisation`].
+    pub fn run_output_feedback_with<U: OutputPotential<1, 1>>(
+        &self,
+        potential: U,
+        kappa: f64,
+        run: usize,
+    ) -> Result<ClosedLoopRun<3, 1, 0>, ContractionError> {
+        let controller = OutputFeedbackController::new(kappa, potential)?;
         let mut solver = Dopri5::<6>::new(tight_dopri5_settings())?;
         simulate_output_feedback(
             &self.system,
-            &self.output_controller()?,
+            &controller,
             &psi_sin,
             &self.z0,
             &self.x0_at(run)?,
@@ -1176,12 +1223,25 @@ impl LorenzExperiment {
     }
 
     /// The noisy output-feedback run of §5.4.5.2 (RK4, h = `h_noisy`, σ_y, σ_u, seed, run
-    /// index = `run`), recorded every 10 steps.
+    /// index = `run`), recorded every 10 steps, analytic potential.
     ///
     /// # Errors
     /// As [`LorenzExperiment::run_output_feedback`] and [`simulate_output_feedback_noisy`].
     pub fn run_output_feedback_noisy(
         &self,
+        run: usize,
+    ) -> Result<ClosedLoopRun<3, 1, 0>, ContractionError> {
+        self.run_output_feedback_noisy_with(self.metric.output_potential()?, self.kappa, run)
+    }
+
+    /// The noisy output-feedback run with any output potential u_f(y) and gain κ.
+    ///
+    /// # Errors
+    /// As [`LorenzExperiment::run_output_feedback_noisy`].
+    pub fn run_output_feedback_noisy_with<U: OutputPotential<1, 1>>(
+        &self,
+        potential: U,
+        kappa: f64,
         run: usize,
     ) -> Result<ClosedLoopRun<3, 1, 0>, ContractionError> {
         let settings = NoisySettings {
@@ -1197,7 +1257,7 @@ impl LorenzExperiment {
         };
         simulate_output_feedback_noisy(
             &self.system,
-            &self.output_controller()?,
+            &OutputFeedbackController::new(kappa, potential)?,
             &psi_sin,
             &self.z0,
             &self.x0_at(run)?,

@@ -7,6 +7,8 @@
 //! - [`metric`] — contraction metrics M(x) behind one interface (analytic Lorenz metric);
 //! - [`certificate`] — condition checks with worst margin and location ("certificate report");
 //! - [`controllers`] — synchronisation (5.13), adaptive (5.20), output feedback (5.37);
+//! - [`learned`] — the learned Lorenz controllers of §5.4.5 (metric and controller networks
+//!   trained, closed loops run with them, their certificate);
 //! - [`collocation`] — meshless Wendland-RBF collocation of discrete-time contraction metrics
 //!   (App. B).
 //! - [`nn`] — neural-network metrics and controllers (§5.4.4): hand-written MLP with exact
@@ -21,6 +23,7 @@
 pub mod certificate;
 pub mod collocation;
 pub mod controllers;
+pub mod learned;
 pub mod lorenz;
 pub mod metric;
 pub mod nn;

@@ -38,6 +38,9 @@ pub enum FigureError {
     /// A contraction computation (Ch. 5 / App. B) was rejected or failed.
     #[error(transparent)]
     Contraction(#[from] tiltlab_contraction::ContractionError),
+    /// Saving learned networks failed.
+    #[error("learned networks: {0}")]
+    Format(#[from] tiltlab_contraction::nn::FormatError),
     /// A closed form rejected its parameters.
     #[error("closed form: {0}")]
     ClosedForm(#[from] tiltlab_polytope::closed_form::ClosedFormError),

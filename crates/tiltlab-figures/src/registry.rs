@@ -18,6 +18,9 @@ pub struct Context<'a> {
     pub dir: PathBuf,
     /// Reduced sizes (coarser grids) for fast runs such as tests.
     pub quick: bool,
+    /// Train the learned Chapter 5 networks at the thesis's size (4×1024, 500 epochs; hours)
+    /// instead of the small default.
+    pub thesis_networks: bool,
     /// Progress sink: a short status line (e.g. "sweep 40 %").
     pub progress: &'a (dyn Fn(&str) + Sync),
 }
@@ -222,11 +225,23 @@ pub struct RunRecord {
     pub result: Result<Output, String>,
 }
 
-/// Runs `spec` into `<out_root>/<id>/`.
+/// Runs `spec` into `<out_root>/<id>/` (small learned networks).
 pub fn run_one(
     spec: &FigureSpec,
     out_root: &Path,
     quick: bool,
+    progress: &(dyn Fn(&str) + Sync),
+) -> RunRecord {
+    run_one_with(spec, out_root, quick, false, progress)
+}
+
+/// Runs `spec` into `<out_root>/<id>/`; `thesis_networks` selects the thesis-size learned
+/// networks of the `-nn` Chapter 5 figures.
+pub fn run_one_with(
+    spec: &FigureSpec,
+    out_root: &Path,
+    quick: bool,
+    thesis_networks: bool,
     progress: &(dyn Fn(&str) + Sync),
 ) -> RunRecord {
     let dir = out_root.join(spec.id);
@@ -240,6 +255,7 @@ pub fn run_one(
             let ctx = Context {
                 dir: dir.clone(),
                 quick,
+                thesis_networks,
                 progress,
             };
             let mut out = Output::default();

@@ -1,19 +1,14 @@
 //! Figs 5.1–5.6: the adaptive controller (5.20) on the Lorenz system (5.34) with one and two
 //! unknown parameters.
 
-use nalgebra::{SMatrix, SVector};
 use serde_json::{Value, json};
 use tiltlab_contraction::ContractionError;
-use tiltlab_contraction::controllers::{
-    AdaptiveController, ClosedLoopRun, LorenzExperiment, SimSettings, simulate_adaptive,
-    tight_dopri5_settings,
-};
-use tiltlab_contraction::lorenz::{LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin};
-use tiltlab_sim::Dopri5;
+use tiltlab_contraction::controllers::{ClosedLoopRun, LorenzExperiment};
+use tiltlab_contraction::lorenz::{LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO};
 
 use super::util::{
-    BOUND_FLOOR, StateCurve, at, certificate, curve, experiment, log10_pos, overshoot_factor,
-    phase_picture, sig3, state_picture, write_certificate,
+    BOUND_FLOOR, Source, StateCurve, at, certificate, curve, experiment, log10_pos, phase_picture,
+    sig3, state_picture, write_certificate, write_learned,
 };
 use crate::FigureError;
 use crate::plot::{LegendPosition, LinePlot, Series};
@@ -23,8 +18,6 @@ use crate::registry::{Context, Output};
 const FINAL_ERROR_MAX: f64 = 1e-7;
 /// Tolerance of θ̂(T) = ϑ for σ = 0.
 const THETA_TOL: f64 = 1e-6;
-/// Γ of the non-adaptive baseline: θ̂ stays at 0 to round-off (≈ 1e-297).
-const GAMMA_OFF: f64 = 1e-300;
 
 /// One variant of the adaptive law.
 #[derive(Debug, Clone, Copy)]
@@ -58,7 +51,12 @@ const VARIANTS: [Variant; 3] = [
 
 /// The runs behind one experiment (one or two parameters).
 struct AdaptiveSet<const D: usize> {
+    /// The experiment with the source's ρ, λ, κ.
     ex: LorenzExperiment,
+    /// Metric and potentials.
+    source: Source,
+    /// √(p̄/p̲) of the source's metric.
+    overshoot: f64,
     /// The [`VARIANTS`] in order.
     runs: Vec<ClosedLoopRun<3, 1, D>>,
     /// Same loop with adaptation off (θ̂ ≡ 0).
@@ -86,11 +84,12 @@ fn theta_stats<const D: usize>(r: &ClosedLoopRun<3, 1, D>) -> Vec<(f64, f64, f64
 /// The run index shown (x₀ = z₀ + (2, 2, 2)).
 const RUN: usize = 0;
 
-fn one_parameter(ctx: &Context<'_>) -> Result<AdaptiveSet<1>, FigureError> {
+fn one_parameter(ctx: &Context<'_>, learned: bool) -> Result<AdaptiveSet<1>, FigureError> {
     adaptive_set::<1, 7>(
         ctx,
+        Source::new(ctx, learned)?,
         "adaptive runs, one parameter",
-        LorenzExperiment::run_adaptive_one,
+        Source::run_adaptive_one,
         LorenzRegressor::one_parameter(),
         THETA_TRUE_ONE,
         "one-parameter",
@@ -98,11 +97,12 @@ fn one_parameter(ctx: &Context<'_>) -> Result<AdaptiveSet<1>, FigureError> {
     )
 }
 
-fn two_parameters(ctx: &Context<'_>) -> Result<AdaptiveSet<2>, FigureError> {
+fn two_parameters(ctx: &Context<'_>, learned: bool) -> Result<AdaptiveSet<2>, FigureError> {
     adaptive_set::<2, 8>(
         ctx,
+        Source::new(ctx, learned)?,
         "adaptive runs, two parameters",
-        LorenzExperiment::run_adaptive_two,
+        Source::run_adaptive_two,
         LorenzRegressor::two_parameters(),
         THETA_TRUE_TWO,
         "two-parameter",
@@ -112,10 +112,16 @@ fn two_parameters(ctx: &Context<'_>) -> Result<AdaptiveSet<2>, FigureError> {
 
 /// The [`VARIANTS`] runs of `run_adaptive` (run [`RUN`]) and the same loop with adaptation off,
 /// for D parameters (`S = 6 + D` stacked states).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one set per (source, parameter count)"
+)]
 fn adaptive_set<const D: usize, const S: usize>(
     ctx: &Context<'_>,
+    source: Source,
     progress: &str,
     run_adaptive: fn(
+        &Source,
         &LorenzExperiment,
         usize,
         f64,
@@ -125,34 +131,17 @@ fn adaptive_set<const D: usize, const S: usize>(
     name: &'static str,
     figs: [&'static str; 3],
 ) -> Result<AdaptiveSet<D>, FigureError> {
-    let ex = experiment(ctx);
+    let ex = source.experiment(ctx);
     (ctx.progress)(progress);
     let runs = VARIANTS
         .iter()
-        .map(|v| run_adaptive(&ex, RUN, v.sigma))
+        .map(|v| run_adaptive(&source, &ex, RUN, v.sigma))
         .collect::<Result<Vec<_>, _>>()?;
-    let controller = AdaptiveController::new(
-        ex.kappa,
-        SMatrix::<f64, D, D>::identity() * GAMMA_OFF,
-        0.0,
-        ex.metric,
-    )?;
-    let mut solver = Dopri5::<S>::new(tight_dopri5_settings()).map_err(ContractionError::from)?;
-    let baseline = simulate_adaptive(
-        &ex.system,
-        &ex.metric,
-        &controller,
-        &regressor,
-        &SVector::from(theta_true),
-        &psi_sin,
-        &ex.z0,
-        &ex.x0[RUN],
-        &SVector::zeros(),
-        &SimSettings::new(ex.t_end),
-        &mut solver,
-    )?;
+    let baseline = source.run_baseline::<D, S>(&ex, regressor, theta_true, RUN)?;
     Ok(AdaptiveSet {
+        overshoot: source.overshoot(&ex),
         ex,
+        source,
         runs,
         baseline,
         name,
@@ -180,16 +169,17 @@ impl<const D: usize> AdaptiveSet<D> {
         let x0 = ex.x0[RUN];
         out.note(format!(
             "{} adaptive control (5.20) of the Lorenz system (5.34) (σ = 10, ρ = 28, β = 8/3, \
-             g = (1, 2 + sin x₁, 0)ᵀ) with the analytic metric P = DΦᵀP̃DΦ, P̃ = diag(1, 0.02, \
-             0.02), u_f = x₁; λ = {}, ρ = {}, κ = {}, Γ = {} I; ψ(t) = sin t; z₀ = ({}, {}, {}), \
+             g = (1, 2 + sin x₁, 0)ᵀ) with {}; λ = {}, ρ = {}, κ = {}, Γ = {} I; ψ(t) = sin t; \
+             z₀ = ({}, {}, {}), \
              x₀ = ({}, {}, {}), θ̂(0) = 0, true ϑ = {:?}; DOPRI5 (rtol 1e-10, atol 1e-14) on \
              (z, e = x − z, θ̂), sampled every 0.01 s up to {} s. All of these are our choices \
              (LorenzExperiment::thesis_choice); the thesis gives only the model, the regressor, \
              Γ = I and σ = −0.01.",
             self.name,
-            ex.lambda,
-            ex.rho,
-            ex.kappa,
+            self.source.describe(),
+            sig3(ex.lambda),
+            sig3(ex.rho),
+            sig3(ex.kappa),
             ex.gamma,
             ex.z0[0],
             ex.z0[1],
@@ -210,11 +200,14 @@ impl<const D: usize> AdaptiveSet<D> {
              means and ranges in data.json); only σ = 0 reproduces the thesis's \"estimated \
              parameter converges to its true value\".",
         );
-        out.note(format!(
-            "Γ = {} I instead of the printed Γ = I: with κ = {} the estimate's time scale is \
-             ≈ κ/(γ⟨φ²⟩), ≈ 7 s at γ = 1 (too slow for the horizon), ≈ 0.07 s at γ = 100.",
-            ex.gamma, ex.kappa
-        ));
+        if !self.source.is_learned() {
+            out.note(format!(
+                "Γ = {} I instead of the printed Γ = I: with κ = {} the estimate's time scale \
+                 is ≈ κ/(γ⟨φ²⟩), ≈ 7 s at γ = 1 (too slow for the horizon), ≈ 0.07 s at \
+                 γ = 100.",
+                ex.gamma, ex.kappa
+            ));
+        }
         out.note(
             "\"no adaptation\" is the same loop with θ̂ held at 0 (Γ = 1e-300 I): the baseline \
              that §5.3.2 compares against (\"orders of magnitude smaller than the non-adaptive \
@@ -224,7 +217,7 @@ impl<const D: usize> AdaptiveSet<D> {
 
     /// Per-variant summary.
     fn summary(&self) -> Value {
-        let c = overshoot_factor(&self.ex);
+        let c = self.overshoot;
         let mut m = serde_json::Map::new();
         for (v, r) in VARIANTS.iter().zip(&self.runs) {
             m.insert(
@@ -362,7 +355,7 @@ impl<const D: usize> AdaptiveSet<D> {
         let ex = &self.ex;
         let t = self.t();
         let main = self.main();
-        let c = overshoot_factor(ex);
+        let c = self.overshoot;
         let e0 = main.error_norm.first().copied().unwrap_or(f64::NAN);
         let bound = |ti: f64| c * (-ex.lambda * ti).exp() * e0;
         let mut header: Vec<String> = vec!["t".into()];
@@ -506,13 +499,19 @@ impl<const D: usize> AdaptiveSet<D> {
         );
         self.notes(out);
         out.note(format!(
-            "The certified bound uses λ = {} and √(p̄/p̲) = {} of the analytic metric (certificate \
+            "The certified bound uses λ = {} and √(p̄/p̲) = {} of the {} (certificate \
              module docs: (5.14a) with κ ≥ ρ/2 gives V̇ ≤ −2λV, so ‖e‖ decays at λ; the thesis's \
              (5.33)/(5.40) state the weaker e^(−λt/2)). The decay-rate fit is the least-squares \
              slope of ln‖e‖ from 1 to 7 decades below the peak (floor 1e-11). Errors at 0 are \
              left out of the log plot; σ = 0 reaches the integrator's round-off floor ≈ 1e-15.",
-            ex.lambda,
-            sig3(c)
+            sig3(ex.lambda),
+            sig3(c),
+            if self.source.is_learned() {
+                "learned metric (its learned λ; p̄, p̲ on the certificate grid — a bound only \
+                 where the learned certificate holds, see fig-5-1-nn/certificate.json)"
+            } else {
+                "analytic metric"
+            }
         ));
         Ok(())
     }
@@ -658,7 +657,7 @@ impl<const D: usize> AdaptiveSet<D> {
 
 /// Fig 5.1: states of the one-parameter run, and the analytic metric's certificate.
 pub(crate) fn fig_5_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
-    let set = one_parameter(ctx)?;
+    let set = one_parameter(ctx, false)?;
     set.states(ctx, out)?;
     (ctx.progress)("certificate of the analytic metric");
     let cert = certificate(&set.ex, ctx.quick)?;
@@ -669,7 +668,8 @@ pub(crate) fn fig_5_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
          occurs (x₁, x₂, x₃, t) and whether it holds — on a {0}³ grid of the box \
          x₁ ∈ [−25, 25], x₂ ∈ [−35, 35], x₃ ∈ [−5, 55]: (5.14b) lower/upper, (5.14a), the \
          closed-loop (5.9), Killing (5.15), integrability (5.16), output integrability (5.38), \
-         Thm 5.4.2 as printed and corrected, (5.19a) for one and two parameters.",
+         Thm 5.4.2 as printed and corrected, (5.19a) for one and two parameters. The learned \
+         networks' report is fig-5-1-nn/certificate.json.",
         cert.per_axis
     ));
     out.facts
@@ -677,14 +677,39 @@ pub(crate) fn fig_5_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     Ok(())
 }
 
+/// Fig 5.1 with the learned networks: states, the learned certificate next to the analytic
+/// one, the training history and the weights.
+pub(crate) fn fig_5_1_nn(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
+    let set = one_parameter(ctx, true)?;
+    set.states(ctx, out)?;
+    (ctx.progress)("certificates of the learned and the analytic metric");
+    // The analytic metric's report with its own ρ, λ (set.ex carries the learned ones).
+    let analytic = certificate(&experiment(ctx), ctx.quick)?;
+    write_learned(ctx, out, &set.source, &analytic)
+}
+
 /// Fig 5.2: error of the one-parameter run.
 pub(crate) fn fig_5_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
-    one_parameter(ctx)?.error(ctx, out)
+    one_parameter(ctx, false)?.error(ctx, out)
+}
+
+/// Fig 5.2 with the learned networks.
+pub(crate) fn fig_5_2_nn(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
+    one_parameter(ctx, true)?.error(ctx, out)
 }
 
 /// Fig 5.3: parameter estimate of the one-parameter run.
 pub(crate) fn fig_5_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
-    one_parameter(ctx)?.parameters(ctx, out)?;
+    fig_5_3_with(ctx, out, false)
+}
+
+/// Fig 5.3 with the learned networks.
+pub(crate) fn fig_5_3_nn(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
+    fig_5_3_with(ctx, out, true)
+}
+
+fn fig_5_3_with(ctx: &Context<'_>, out: &mut Output, learned: bool) -> Result<(), FigureError> {
+    one_parameter(ctx, learned)?.parameters(ctx, out)?;
     out.note(
         "Caption discrepancy: the thesis captions Fig 5.3 \"Parameters evolution for two \
          parameter\", but the figure sits in the one-parameter subsection (φᵀ = [−x₂]) and the \
@@ -701,19 +726,40 @@ pub(crate) fn fig_5_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
 
 /// Fig 5.4: states of the two-parameter run.
 pub(crate) fn fig_5_4(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
-    two_parameters(ctx)?.states(ctx, out)?;
+    two_parameters(ctx, false)?.states(ctx, out)?;
     out.note("The analytic metric's certificate (including (5.19a) for ϑ = (1, 0.5)) is fig-5-1/certificate.json.");
+    Ok(())
+}
+
+/// Fig 5.4 with the learned networks.
+pub(crate) fn fig_5_4_nn(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
+    two_parameters(ctx, true)?.states(ctx, out)?;
+    out.note("The learned networks' certificate is fig-5-1-nn/certificate.json.");
     Ok(())
 }
 
 /// Fig 5.5: error of the two-parameter run.
 pub(crate) fn fig_5_5(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
-    two_parameters(ctx)?.error(ctx, out)
+    two_parameters(ctx, false)?.error(ctx, out)
+}
+
+/// Fig 5.5 with the learned networks.
+pub(crate) fn fig_5_5_nn(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
+    two_parameters(ctx, true)?.error(ctx, out)
 }
 
 /// Fig 5.6: parameter estimates of the two-parameter run.
 pub(crate) fn fig_5_6(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
-    two_parameters(ctx)?.parameters(ctx, out)?;
+    fig_5_6_with(ctx, out, false)
+}
+
+/// Fig 5.6 with the learned networks.
+pub(crate) fn fig_5_6_nn(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
+    fig_5_6_with(ctx, out, true)
+}
+
+fn fig_5_6_with(ctx: &Context<'_>, out: &mut Output, learned: bool) -> Result<(), FigureError> {
+    two_parameters(ctx, learned)?.parameters(ctx, out)?;
     out.note(
         "Regressor φᵀ = [−x₂, x₂ − x₁]; Δᵀ = gφᵀ is computed from its definition. Printed \
          discrepancy: (5.36)'s second row, second column reads (x₂ − 2x₁)(2 − sin x₁), where \

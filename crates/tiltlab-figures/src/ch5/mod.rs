@@ -14,6 +14,7 @@
 //! | `fig-5-8` | Fig 5.8 | `data.csv` (‖e‖, u of the ten runs, certified bound), `data.json`, `plot.svg/png` (error top, input bottom; whole run log₁₀, first 3 s linear) |
 //! | `fig-5-9` | Fig 5.9 | as `fig-5-7` with output and input noise |
 //! | `fig-5-10` | Fig 5.10 | as `fig-5-8` with noise (linear scales) |
+//! | `fig-5-1-nn` … `fig-5-10-nn` | Figs 5.1–5.10 with the learned networks | as the analytic ids; `fig-5-1-nn` also writes the learned `certificate.json/csv`, `certificate_vs_analytic.csv` (each margin next to the analytic metric's), `training.csv/svg/png` (validation loss per epoch) and `networks.json` (the weights) |
 //! | `fig-b-1` | Fig B.1 | `plot.svg/png` (ellipse fields per refinement step), `margins.csv/json`, `margins.svg/png`, `frames.csv`, `nodes.csv` |
 //!
 //! # Choices
@@ -39,8 +40,14 @@
 //!   settings; the thesis gives none), 9 frames (5 × 5 start, 4 nodes per step, 8 steps); one
 //!   ellipse level r for every frame, set so that the final frame's largest semi-axis is 0.45 of
 //!   the 0.4 frame spacing.
+//! - **Learned networks** (`-nn` ids; the thesis's own route, §5.4.4–5.4.5):
+//!   [`tiltlab_contraction::learned`] trains the metric 𝒫(x) on (5.52)–(5.53), then u_f(x) and
+//!   u_f(y), y = x₁, on (5.54) against the frozen metric, on x ~ U(certificate box), seed 3,
+//!   once per process (shared by every `-nn` figure); the loops use the learned ρ, λ and
+//!   κ = ρ/2. Default size 2×64 tanh, 50 epochs (tens of seconds); `cargo xtask
+//!   reproduce-figures --nn-thesis-size` trains the thesis's 4×1024, 500 epochs (hours).
 //! - **Quick mode**: three initial conditions, horizons 5 s / 3 s, an 11³ certificate grid,
-//!   two refinement steps.
+//!   two refinement steps, learned networks 2×32 with 10 epochs on 3000 points.
 //! - Pictures show at most about 1000 points per curve; the CSVs keep every sample. Lorenz
 //!   states and time are the model's dimensionless units (time labelled in s as in the thesis).
 
@@ -123,6 +130,76 @@ pub fn specs() -> Vec<FigureSpec> {
             title: "Output feedback with noise: error and control input",
             tolerance: "qualitative: bounded error (max < 1 on the second half), input keeps acting (RMS ≥ 1)",
             generate: output::fig_5_10,
+        },
+        FigureSpec {
+            id: "fig-5-1-nn",
+            reproduces: "Fig 5.1 (learned networks)",
+            title: "One-parameter adaptive control with the learned metric and controller: states, and the learned certificate next to the analytic one",
+            tolerance: "qualitative: x tracks z; certificate: reported margin by margin (negative margins are failures)",
+            generate: adaptive::fig_5_1_nn,
+        },
+        FigureSpec {
+            id: "fig-5-2-nn",
+            reproduces: "Fig 5.2 (learned networks)",
+            title: "One-parameter adaptive control with the learned networks: tracking error",
+            tolerance: "σ = 0: final ‖x − z‖ ≤ 1e-7, fitted rate ≥ learned λ; ≥ 100× below the non-adaptive baseline",
+            generate: adaptive::fig_5_2_nn,
+        },
+        FigureSpec {
+            id: "fig-5-3-nn",
+            reproduces: "Fig 5.3 (learned networks)",
+            title: "One-parameter adaptive control with the learned networks: parameter estimate",
+            tolerance: "σ = 0: |θ̂(T) − ϑ| ≤ 1e-6",
+            generate: adaptive::fig_5_3_nn,
+        },
+        FigureSpec {
+            id: "fig-5-4-nn",
+            reproduces: "Fig 5.4 (learned networks)",
+            title: "Two-parameter adaptive control with the learned networks: state evolution",
+            tolerance: "qualitative: x tracks z (σ = 0: max ‖x − z‖ on the second half ≤ 1e-7)",
+            generate: adaptive::fig_5_4_nn,
+        },
+        FigureSpec {
+            id: "fig-5-5-nn",
+            reproduces: "Fig 5.5 (learned networks)",
+            title: "Two-parameter adaptive control with the learned networks: tracking error",
+            tolerance: "σ = 0: final ‖x − z‖ ≤ 1e-7, fitted rate ≥ learned λ; ≥ 100× below the non-adaptive baseline",
+            generate: adaptive::fig_5_5_nn,
+        },
+        FigureSpec {
+            id: "fig-5-6-nn",
+            reproduces: "Fig 5.6 (learned networks)",
+            title: "Two-parameter adaptive control with the learned networks: parameter estimates",
+            tolerance: "σ = 0: max |θ̂(T) − ϑ| ≤ 1e-6",
+            generate: adaptive::fig_5_6_nn,
+        },
+        FigureSpec {
+            id: "fig-5-7-nn",
+            reproduces: "Fig 5.7 (learned networks)",
+            title: "Output feedback with the learned metric and controller: states from ten initial conditions",
+            tolerance: "every run's final ‖x − z‖ ≤ 1e-7",
+            generate: output::fig_5_7_nn,
+        },
+        FigureSpec {
+            id: "fig-5-8-nn",
+            reproduces: "Fig 5.8 (learned networks)",
+            title: "Output feedback with the learned networks: error and control input",
+            tolerance: "final ‖x − z‖ ≤ 1e-7 (thesis 1e-7–1e-10), rates ≥ learned λ, |u(T)| ≤ 1e-6",
+            generate: output::fig_5_8_nn,
+        },
+        FigureSpec {
+            id: "fig-5-9-nn",
+            reproduces: "Fig 5.9 (learned networks)",
+            title: "Output feedback with the learned networks and noise: state evolution",
+            tolerance: "qualitative: ‖x − z‖ on the second half below every ‖e(0)‖",
+            generate: output::fig_5_9_nn,
+        },
+        FigureSpec {
+            id: "fig-5-10-nn",
+            reproduces: "Fig 5.10 (learned networks)",
+            title: "Output feedback with the learned networks and noise: error and control input",
+            tolerance: "qualitative: bounded error (max < 1 on the second half), input keeps acting (RMS ≥ 1)",
+            generate: output::fig_5_10_nn,
         },
         FigureSpec {
             id: "fig-b-1",
@@ -222,8 +299,27 @@ mod tests {
         assert_eq!(
             ids,
             [
-                "fig-5-1", "fig-5-2", "fig-5-3", "fig-5-4", "fig-5-5", "fig-5-6", "fig-5-7",
-                "fig-5-8", "fig-5-9", "fig-5-10", "fig-b-1"
+                "fig-5-1",
+                "fig-5-2",
+                "fig-5-3",
+                "fig-5-4",
+                "fig-5-5",
+                "fig-5-6",
+                "fig-5-7",
+                "fig-5-8",
+                "fig-5-9",
+                "fig-5-10",
+                "fig-5-1-nn",
+                "fig-5-2-nn",
+                "fig-5-3-nn",
+                "fig-5-4-nn",
+                "fig-5-5-nn",
+                "fig-5-6-nn",
+                "fig-5-7-nn",
+                "fig-5-8-nn",
+                "fig-5-9-nn",
+                "fig-5-10-nn",
+                "fig-b-1"
             ]
         );
     }
@@ -264,6 +360,87 @@ mod tests {
         assert_eq!(cert["all_hold"], serde_json::Value::Bool(true));
         assert_eq!(check(out, "analytic metric certificate").agrees, Some(true));
         assert_eq!(check(out, "the controlled trajectory").agrees, Some(true));
+    }
+
+    #[test]
+    fn fig_5_1_nn_learned_certificate_stands_next_to_the_analytic_one() {
+        let (dir, rec) = run("fig-5-1-nn");
+        let out = check_files(&rec);
+        for f in [
+            "data.csv",
+            "plot.png",
+            "certificate.json",
+            "certificate.csv",
+            "certificate_vs_analytic.csv",
+            "training.csv",
+            "training.svg",
+            "networks.json",
+        ] {
+            assert!(has(out, f), "{f}");
+        }
+        let d = dir.path().join("fig-5-1-nn");
+        // Side by side: every learned condition has the analytic metric's margin next to it,
+        // and the analytic metric holds each of them (its own report, its own constants).
+        let (h, rows) = csv(&d.join("certificate_vs_analytic.csv"));
+        assert_eq!(h, ["condition", "analytic_margin", "learned_margin"]);
+        assert!(rows.len() >= 9, "{rows:?}");
+        for r in &rows {
+            let analytic: f64 = r[1].parse().expect("analytic margin");
+            let learned: f64 = r[2].parse().expect("learned margin");
+            assert!(analytic > 0.0, "analytic {r:?}");
+            assert!(learned.is_finite(), "learned {r:?}");
+        }
+        // A learned potential is never exactly integrable: δ > 0 is reported, not hidden.
+        let cert = json(&d.join("certificate.json"));
+        let integ = cert["checks"]
+            .as_array()
+            .expect("checks")
+            .iter()
+            .find(|c| {
+                c["name"]
+                    .as_str()
+                    .is_some_and(|n| n.starts_with("integrability"))
+            })
+            .expect("integrability check");
+        assert!(integ["margin"].as_f64().expect("margin") < 0.0, "{integ}");
+        assert_eq!(integ["holds"], serde_json::Value::Bool(false));
+        let facts = &out.facts;
+        let (l, a) = (
+            facts["certificate_learned"].as_object().expect("learned"),
+            facts["certificate_analytic"].as_object().expect("analytic"),
+        );
+        assert!(l.keys().all(|k| a.contains_key(k)), "{l:?} vs {a:?}");
+        // The weights load back into the same networks.
+        let text = std::fs::read_to_string(d.join("networks.json")).expect("networks");
+        let back = tiltlab_contraction::learned::LearnedLorenz::from_json(&text).expect("load");
+        assert_eq!(
+            back.kappa,
+            cert["constants"]["kappa"].as_f64().expect("kappa")
+        );
+        let (_, hist) = csv(&d.join("training.csv"));
+        assert!(
+            hist.iter().any(|r| r[0] == "metric")
+                && hist.iter().any(|r| r[0] == "output potential")
+        );
+    }
+
+    #[test]
+    fn fig_5_8_nn_learned_output_feedback_converges() {
+        let (dir, rec) = run("fig-5-8-nn");
+        let out = check_files(&rec);
+        let d = dir.path().join("fig-5-8-nn");
+        let summary = json(&d.join("data.json"));
+        let runs = summary["runs"].as_array().expect("runs");
+        assert_eq!(runs.len(), 3);
+        for r in runs {
+            let e = r["final_error"].as_f64().expect("final error");
+            assert!(e <= 1e-7, "learned output feedback final error {e}");
+        }
+        assert!(
+            out.notes
+                .iter()
+                .any(|n| n.contains("learned networks of §5.4.4"))
+        );
     }
 
     #[test]

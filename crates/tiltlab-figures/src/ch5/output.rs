@@ -5,8 +5,8 @@ use serde_json::{Value, json};
 use tiltlab_contraction::controllers::{ClosedLoopRun, LorenzExperiment};
 
 use super::util::{
-    BOUND_FLOOR, StateCurve, at, certificate, curve, experiment, log10_pos, overshoot_factor,
-    phase_picture, segments, sig3, state_picture, y_range_from,
+    BOUND_FLOOR, Source, StateCurve, at, certificate, curve, log10_pos, phase_picture, segments,
+    sig3, state_picture, y_range_from,
 };
 use crate::FigureError;
 use crate::plot::{LegendPosition, LinePlot, Series};
@@ -23,28 +23,34 @@ const T_KICK: f64 = 0.05;
 
 /// The runs of one scenario.
 struct OutputSet {
+    /// The experiment with the source's ρ, λ, κ.
     ex: LorenzExperiment,
+    /// Metric and potentials.
+    source: Source,
+    /// √(p̄/p̲) of the source's metric.
+    overshoot: f64,
     runs: Vec<ClosedLoopRun<3, 1, 0>>,
     noisy: bool,
 }
 
-fn runs(ctx: &Context<'_>, noisy: bool) -> Result<OutputSet, FigureError> {
-    let ex = experiment(ctx);
+fn runs(ctx: &Context<'_>, noisy: bool, learned: bool) -> Result<OutputSet, FigureError> {
+    let source = Source::new(ctx, learned)?;
+    let ex = source.experiment(ctx);
     (ctx.progress)(if noisy {
         "output-feedback runs with noise"
     } else {
         "output-feedback runs"
     });
     let runs = (0..ex.x0.len())
-        .map(|i| {
-            if noisy {
-                ex.run_output_feedback_noisy(i)
-            } else {
-                ex.run_output_feedback(i)
-            }
-        })
+        .map(|i| source.run_output_feedback(&ex, i, noisy))
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(OutputSet { ex, runs, noisy })
+    Ok(OutputSet {
+        overshoot: source.overshoot(&ex),
+        ex,
+        source,
+        runs,
+        noisy,
+    })
 }
 
 /// Mean, RMS and max of `v[from..]`.
@@ -84,15 +90,25 @@ impl OutputSet {
 
     fn notes(&self, out: &mut Output) {
         let ex = &self.ex;
+        let potential = if self.source.is_learned() {
+            format!(
+                "{}; its integrability residual δ of (5.38) is in fig-5-1-nn/certificate.json",
+                self.source.describe()
+            )
+        } else {
+            "the analytic metric's exact output potential u_f(y) = y (it satisfies the \
+             integrability condition (5.38) to round-off, δ ≈ 1e-16 in \
+             fig-5-1/certificate.json) instead of the thesis's two 4 × 1024 MLPs (the learned \
+             variant is fig-5-7-nn … fig-5-10-nn)"
+                .to_string()
+        };
         out.note(format!(
             "Output feedback (5.37) u = −κ[u_f(y_x) − u_f(y_z)] on the Lorenz system (5.34) with \
-             y = h(x) = x₁ and the analytic metric's exact output potential u_f(y) = y (it \
-             satisfies the integrability condition (5.38) to round-off, δ ≈ 1e-16 in \
-             fig-5-1/certificate.json) instead of the thesis's two 4 × 1024 MLPs; κ = {}, \
-             ψ(t) = sin t, z₀ = ({}, {}, {}), {} plant starts x₀ = z₀ + d with d the eight \
-             corners (±2, ±2, ±2), (1, −3, 1) and (−3, 1, 3) (each run's x₀ in data.json); our choices \
+             y = h(x) = x₁ and {potential}; κ = {}, ψ(t) = sin t, z₀ = ({}, {}, {}), {} plant \
+             starts x₀ = z₀ + d with d the eight corners (±2, ±2, ±2), (1, −3, 1) and \
+             (−3, 1, 3) (each run's x₀ in data.json); our choices \
              (LorenzExperiment::thesis_choice).",
-            ex.kappa,
+            sig3(ex.kappa),
             ex.z0[0],
             ex.z0[1],
             ex.z0[2],
@@ -117,7 +133,7 @@ impl OutputSet {
 
     fn summary(&self) -> Value {
         let ex = &self.ex;
-        let c = overshoot_factor(ex);
+        let c = self.overshoot;
         let half = self.t().len() / 2;
         let runs: Vec<Value> = self
             .runs
@@ -255,7 +271,7 @@ impl OutputSet {
     fn errors_inputs(&self, ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
         let ex = &self.ex;
         let t = self.t();
-        let c = overshoot_factor(ex);
+        let c = self.overshoot;
         let e0_max = self
             .runs
             .iter()
@@ -321,7 +337,7 @@ impl OutputSet {
                 s.push(Series::reference(
                     format!(
                         "certified bound c·e^(−λt)·max‖e(0)‖ (λ = {}, c = {})",
-                        ex.lambda,
+                        sig3(ex.lambda),
                         sig3(c)
                     ),
                     pts,
@@ -477,7 +493,12 @@ impl OutputSet {
             out.check(
                 "fitted decay rates ≥ the certified λ",
                 "exponential error decay (no rate printed)",
-                format!("{} – {} /s vs λ = {}", sig3(rmin), sig3(rmax), ex.lambda),
+                format!(
+                    "{} – {} /s vs λ = {}",
+                    sig3(rmin),
+                    sig3(rmax),
+                    sig3(ex.lambda)
+                ),
                 Some(rates.iter().all(|r| *r >= ex.lambda)),
             );
             let ratio = self
@@ -518,9 +539,12 @@ impl OutputSet {
             );
             out.note(
                 "Our errors reach the double-precision floor (≈ 1e-16) rather than the thesis's \
-                 1e-7–1e-10: the analytic potential satisfies (5.38) exactly and e = x − z is \
-                 integrated directly; the thesis's residual fits a learned u_f with a nonzero \
-                 integrability residual δ (Thm 5.4.2).",
+                 1e-7–1e-10, with the analytic potential and with the learned networks alike: \
+                 u = −κ[u_f(y_x) − u_f(y_z)] vanishes at x = z for any u_f, so the reference is \
+                 an exact solution of the closed loop and an integrability residual δ > 0 \
+                 (Thm 5.4.2) changes the rate and the region of convergence, not the limit; \
+                 e = x − z is integrated directly (DOPRI5, atol 1e-14). The thesis's floor is \
+                 most likely its integrator's.",
             );
         }
         self.notes(out);
@@ -551,7 +575,7 @@ impl OutputSet {
 
 /// Fig 5.7: states of the noise-free output-feedback runs.
 pub(crate) fn fig_5_7(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
-    let set = runs(ctx, false)?;
+    let set = runs(ctx, false, false)?;
     set.states(ctx, out)?;
     let cert = certificate(&set.ex, true)?;
     for prefix in ["output integrability", "Thm 5.4.2 corrected", "Ass. 5.2.1"] {
@@ -568,17 +592,39 @@ pub(crate) fn fig_5_7(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     Ok(())
 }
 
+/// Fig 5.7 with the learned networks.
+pub(crate) fn fig_5_7_nn(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
+    runs(ctx, false, true)?.states(ctx, out)?;
+    out.note("The learned networks' certificate is fig-5-1-nn/certificate.json.");
+    Ok(())
+}
+
 /// Fig 5.8: errors and inputs of the noise-free output-feedback runs.
 pub(crate) fn fig_5_8(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
-    runs(ctx, false)?.errors_inputs(ctx, out)
+    runs(ctx, false, false)?.errors_inputs(ctx, out)
+}
+
+/// Fig 5.8 with the learned networks.
+pub(crate) fn fig_5_8_nn(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
+    runs(ctx, false, true)?.errors_inputs(ctx, out)
 }
 
 /// Fig 5.9: states of the noisy output-feedback runs.
 pub(crate) fn fig_5_9(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
-    runs(ctx, true)?.states(ctx, out)
+    runs(ctx, true, false)?.states(ctx, out)
+}
+
+/// Fig 5.9 with the learned networks.
+pub(crate) fn fig_5_9_nn(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
+    runs(ctx, true, true)?.states(ctx, out)
 }
 
 /// Fig 5.10: errors and inputs of the noisy output-feedback runs.
 pub(crate) fn fig_5_10(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
-    runs(ctx, true)?.errors_inputs(ctx, out)
+    runs(ctx, true, false)?.errors_inputs(ctx, out)
+}
+
+/// Fig 5.10 with the learned networks.
+pub(crate) fn fig_5_10_nn(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
+    runs(ctx, true, true)?.errors_inputs(ctx, out)
 }

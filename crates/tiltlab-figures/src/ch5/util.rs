@@ -3,11 +3,14 @@
 
 use nalgebra::{SVector, Vector3};
 use serde_json::{Value, json};
+use std::sync::{Arc, Mutex, OnceLock};
+use tiltlab_contraction::certificate::metric_bounds;
 use tiltlab_contraction::certificate::{
     CertificateOptions, Samples, Theorem542Bound, assumption_5_3_2, certify, output_integrability,
     required_rho, theorem_5_4_2,
 };
-use tiltlab_contraction::controllers::LorenzExperiment;
+use tiltlab_contraction::controllers::{ClosedLoopRun, LorenzExperiment};
+use tiltlab_contraction::learned::{LearnedLorenz, LearnedLorenzConfig, Stage, train_lorenz};
 use tiltlab_contraction::lorenz::{LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin};
 use tiltlab_contraction::{CertificateReport, ContractionError};
 
@@ -46,6 +49,228 @@ pub(crate) fn overshoot_factor(ex: &LorenzExperiment) -> f64 {
     let (lo, hi) = ex.metric.bounds();
     (hi / lo).sqrt()
 }
+
+/// Seed of the learned networks (every training stream).
+pub(crate) const NN_SEED: u64 = 3;
+/// Epochs of the quick-mode networks.
+const NN_QUICK_EPOCHS: usize = 10;
+
+/// The trained networks of one configuration, with what the figures report about them.
+pub(crate) struct Learned {
+    /// Networks and κ.
+    pub net: LearnedLorenz,
+    /// "small (2×64, 50 epochs)" etc.
+    pub size: String,
+    /// (stage, epoch, validation loss) after every epoch.
+    pub history: Vec<(Stage, usize, f64)>,
+    /// Wall time of the training (s).
+    pub seconds: f64,
+    /// (p̲, p̄) of the learned P on the certificate grid.
+    pub p_bounds: (f64, f64),
+}
+
+type LearnedCache = Mutex<Vec<((bool, bool), Arc<Learned>)>>;
+
+/// Trained networks shared by every learned-variant figure of a process (trained once per
+/// (quick, thesis-size) pair).
+static LEARNED: OnceLock<LearnedCache> = OnceLock::new();
+
+/// The learned networks for `ctx` (quick: [`LearnedLorenzConfig::reduced`] with
+/// [`NN_QUICK_EPOCHS`]; `ctx.thesis_networks`: [`LearnedLorenzConfig::thesis`]; otherwise
+/// [`LearnedLorenzConfig::small`]), trained on first use.
+pub(crate) fn learned(ctx: &Context<'_>) -> Result<Arc<Learned>, FigureError> {
+    let key = (ctx.quick, ctx.thesis_networks);
+    let cache = LEARNED.get_or_init(Default::default);
+    let mut guard = cache
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((_, l)) = guard.iter().find(|(k, _)| *k == key) {
+        return Ok(Arc::clone(l));
+    }
+    let (config, size) = if ctx.thesis_networks {
+        (LearnedLorenzConfig::thesis(NN_SEED), "thesis size")
+    } else if ctx.quick {
+        (
+            LearnedLorenzConfig::reduced(NN_SEED, NN_QUICK_EPOCHS),
+            "reduced (quick mode)",
+        )
+    } else {
+        (LearnedLorenzConfig::small(NN_SEED), "small (default)")
+    };
+    let size = format!(
+        "{size}: metric {:?}, potentials {:?} tanh, {} / {} epochs, {} points",
+        config.metric.hidden,
+        config.potential.hidden,
+        config.metric.epochs,
+        config.potential.epochs,
+        config.metric.samples.count
+    );
+    let ex = LorenzExperiment::thesis_choice();
+    let history = Mutex::new(Vec::new());
+    let t0 = std::time::Instant::now();
+    let net = train_lorenz(&ex, &config, &|stage, epoch, loss| {
+        (ctx.progress)(&format!(
+            "training the {} network, epoch {}",
+            stage.name(),
+            epoch + 1
+        ));
+        history
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .push((stage, epoch, loss));
+    })?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let grid = ex.certificate_box(cert_per_axis(ctx.quick))?;
+    let p_bounds = metric_bounds(&net.metric, &grid);
+    let l = Arc::new(Learned {
+        net,
+        size,
+        history: history
+            .into_inner()
+            .unwrap_or_else(std::sync::PoisonError::into_inner),
+        seconds,
+        p_bounds,
+    });
+    guard.push((key, Arc::clone(&l)));
+    Ok(l)
+}
+
+/// Where a Chapter 5 figure's metric and potentials come from.
+#[derive(Clone)]
+pub(crate) enum Source {
+    /// The analytic metric of SPEC-NOTES and its exact potentials.
+    Analytic,
+    /// The learned networks (§5.4.4).
+    Learned(Arc<Learned>),
+}
+
+impl Source {
+    /// The analytic source, or the learned one (trained on first use).
+    pub(crate) fn new(ctx: &Context<'_>, learned_nets: bool) -> Result<Self, FigureError> {
+        Ok(if learned_nets {
+            Source::Learned(learned(ctx)?)
+        } else {
+            Source::Analytic
+        })
+    }
+
+    /// The experiment of `ctx` with this source's ρ, λ and κ (the learned constants and
+    /// κ = ρ/2 for the networks).
+    pub(crate) fn experiment(&self, ctx: &Context<'_>) -> LorenzExperiment {
+        let mut ex = experiment(ctx);
+        if let Source::Learned(l) = self {
+            let c = l.net.metric.constants();
+            ex.rho = c.rho();
+            ex.lambda = c.lambda();
+            ex.kappa = l.net.kappa;
+        }
+        ex
+    }
+
+    /// √(p̄/p̲) of the metric (learned: on the certificate grid).
+    pub(crate) fn overshoot(&self, ex: &LorenzExperiment) -> f64 {
+        match self {
+            Source::Analytic => overshoot_factor(ex),
+            Source::Learned(l) => (l.p_bounds.1 / l.p_bounds.0).sqrt(),
+        }
+    }
+
+    /// Whether the networks are used.
+    pub(crate) fn is_learned(&self) -> bool {
+        matches!(self, Source::Learned(_))
+    }
+
+    /// One sentence for the notes: what the metric and u_f are.
+    pub(crate) fn describe(&self) -> String {
+        match self {
+            Source::Analytic => "the analytic metric P = DΦᵀP̃DΦ, P̃ = diag(1, 0.02, 0.02), with its                  exact potentials u_f(x) = x₁ and u_f(y) = y"
+                .into(),
+            Source::Learned(l) => {
+                let c = l.net.metric.constants();
+                format!(
+                    "the learned networks of §5.4.4 (tiltlab_contraction::learned): metric 𝒫(x)                      trained on (5.52)–(5.53), then u_f(x) and u_f(y), y = x₁, trained on (5.54)                      against the frozen metric; {}; data x ~ U(certificate box), seed {NN_SEED};                      learned ρ = {}, λ = {}, ε = {}, p̲ = {}, κ = ρ/2 = {}; training {} s; the                      learned certificate is fig-5-1-nn/certificate.json",
+                    l.size,
+                    sig3(c.rho()),
+                    sig3(c.lambda()),
+                    sig3(c.epsilon()),
+                    sig3(c.p_lower()),
+                    sig3(l.net.kappa),
+                    sig3(l.seconds)
+                )
+            }
+        }
+    }
+
+    /// The one-parameter adaptive run.
+    pub(crate) fn run_adaptive_one(
+        &self,
+        ex: &LorenzExperiment,
+        run: usize,
+        sigma: f64,
+    ) -> Result<ClosedLoopRun<3, 1, 1>, ContractionError> {
+        match self {
+            Source::Analytic => ex.run_adaptive_one(run, sigma),
+            Source::Learned(l) => l.net.run_adaptive_one(ex, run, sigma),
+        }
+    }
+
+    /// The two-parameter adaptive run.
+    pub(crate) fn run_adaptive_two(
+        &self,
+        ex: &LorenzExperiment,
+        run: usize,
+        sigma: f64,
+    ) -> Result<ClosedLoopRun<3, 1, 2>, ContractionError> {
+        match self {
+            Source::Analytic => ex.run_adaptive_two(run, sigma),
+            Source::Learned(l) => l.net.run_adaptive_two(ex, run, sigma),
+        }
+    }
+
+    /// The adaptive loop with adaptation off (Γ ≈ 0, θ̂ ≡ 0): the §5.3.2 baseline.
+    pub(crate) fn run_baseline<const D: usize, const S: usize>(
+        &self,
+        ex: &LorenzExperiment,
+        regressor: LorenzRegressor<D>,
+        theta_true: [f64; D],
+        run: usize,
+    ) -> Result<ClosedLoopRun<3, 1, D>, ContractionError> {
+        let mut off = ex.clone();
+        off.gamma = GAMMA_OFF;
+        match self {
+            Source::Analytic => off.run_adaptive_with::<_, _, D, S>(
+                &ex.metric, ex.metric, ex.kappa, regressor, theta_true, run, 0.0,
+            ),
+            Source::Learned(l) => off.run_adaptive_with::<_, _, D, S>(
+                &l.net.metric,
+                l.net.feedback.clone(),
+                l.net.kappa,
+                regressor,
+                theta_true,
+                run,
+                0.0,
+            ),
+        }
+    }
+
+    /// The noise-free or noisy output-feedback run.
+    pub(crate) fn run_output_feedback(
+        &self,
+        ex: &LorenzExperiment,
+        run: usize,
+        noisy: bool,
+    ) -> Result<ClosedLoopRun<3, 1, 0>, ContractionError> {
+        match (self, noisy) {
+            (Source::Analytic, false) => ex.run_output_feedback(run),
+            (Source::Analytic, true) => ex.run_output_feedback_noisy(run),
+            (Source::Learned(l), false) => l.net.run_output_feedback(ex, run),
+            (Source::Learned(l), true) => l.net.run_output_feedback_noisy(ex, run),
+        }
+    }
+}
+
+/// Γ of the non-adaptive baseline: θ̂ stays at 0 to round-off (≈ 1e-297).
+pub(crate) const GAMMA_OFF: f64 = 1e-300;
 
 /// Three significant digits (scientific outside 1e-3..1e6); shared with chapter 4.
 pub(crate) use crate::ch4::util::sig3;
@@ -259,6 +484,15 @@ pub(crate) struct Certificate {
     pub p_bounds: (f64, f64),
 }
 
+/// Certificate grid points per axis.
+pub(crate) fn cert_per_axis(quick: bool) -> usize {
+    if quick {
+        CERT_PER_AXIS.1
+    } else {
+        CERT_PER_AXIS.0
+    }
+}
+
 /// Certifies the analytic metric of `ex` (state feedback (5.14a,b), (5.9), (5.15), (5.16);
 /// output feedback (5.38) and Thm 5.4.2; the adaptive (5.19a) for both regressors) on the
 /// certificate box with 31 (quick: 11) points per axis.
@@ -266,11 +500,7 @@ pub(crate) fn certificate(
     ex: &LorenzExperiment,
     quick: bool,
 ) -> Result<Certificate, ContractionError> {
-    let per_axis = if quick {
-        CERT_PER_AXIS.1
-    } else {
-        CERT_PER_AXIS.0
-    };
+    let per_axis = cert_per_axis(quick);
     let samples: Samples<3> = ex.certificate_box(per_axis)?;
     let p_bounds = ex.metric.bounds();
     let options = CertificateOptions {
@@ -440,4 +670,208 @@ pub(crate) fn write_certificate(
         Some(c.required_rho <= ex.rho),
     );
     Ok(())
+}
+
+/// The condition a certificate check is about: its name up to the first ',' or ':' (so the
+/// learned and analytic reports, whose names carry their own constants, line up).
+fn condition_key(name: &str) -> &str {
+    name.split([',', ':']).next().unwrap_or(name).trim()
+}
+
+/// Writes the learned networks' certificate (`certificate.json`, `certificate.csv`), the
+/// side-by-side `certificate_vs_analytic.csv`, the training history (`training.csv`,
+/// `training.svg/png`) and, for the small sizes, the weights (`networks.json`), and records
+/// both reports in the manifest facts.
+pub(crate) fn write_learned(
+    ctx: &Context<'_>,
+    out: &mut Output,
+    source: &Source,
+    analytic: &Certificate,
+) -> Result<(), FigureError> {
+    let Source::Learned(l) = source else {
+        return Ok(());
+    };
+    let ex = LorenzExperiment::thesis_choice();
+    let per_axis = cert_per_axis(ctx.quick);
+    let samples = ex.certificate_box(per_axis)?;
+    let report = l.net.certificate(&ex, &samples);
+    let c = *l.net.metric.constants();
+    let checks: Vec<Value> = report
+        .checks
+        .iter()
+        .map(|k| {
+            json!({
+                "name": k.name,
+                "margin": k.margin,
+                "location_x1_x2_x3_t": k.at,
+                "holds": k.holds,
+            })
+        })
+        .collect();
+    let margins = |r: &CertificateReport| -> serde_json::Map<String, Value> {
+        r.checks
+            .iter()
+            .map(|k| (condition_key(&k.name).to_string(), json!(k.margin)))
+            .collect()
+    };
+    out.json(
+        &ctx.dir,
+        "certificate.json",
+        &json!({
+            "metric": "learned metric network 𝒫(x) (tiltlab_contraction::learned)",
+            "networks": l.size,
+            "seed": NN_SEED,
+            "constants": {"rho": c.rho(), "lambda": c.lambda(), "epsilon": c.epsilon(),
+                "p_lower": c.p_lower(), "kappa": l.net.kappa},
+            "metric_bounds_on_grid": {"p_lower": l.p_bounds.0, "p_upper": l.p_bounds.1},
+            "training": {
+                "seconds": l.seconds,
+                "metric": summary_json(&l.net.metric_training),
+                "feedback_potential": summary_json(&l.net.feedback_training),
+                "output_potential": summary_json(&l.net.output_training),
+            },
+            "samples": {
+                "kind": "tensor grid at t = 0",
+                "box_lo": LorenzExperiment::BOX_LO,
+                "box_hi": LorenzExperiment::BOX_HI,
+                "per_axis": per_axis,
+                "count": per_axis.pow(3),
+            },
+            "all_hold": report.all_hold(),
+            "checks": checks,
+            "analytic_margins": margins(&analytic.report),
+            "note": "Margin > 0: the condition holds with that slack on the grid; negative \
+                     margins are failures, reported as they are. Integrability residuals δ \
+                     are checked against tolerance 0 (margin −δ).",
+        }),
+    )?;
+    let rows: Vec<Vec<String>> = report
+        .checks
+        .iter()
+        .map(|k| {
+            let mut r = vec![k.name.clone(), fmt_f64(k.margin)];
+            r.extend((0..4).map(|i| k.at.get(i).map_or("NaN".into(), |v| fmt_f64(*v))));
+            r.push(k.holds.to_string());
+            r
+        })
+        .collect();
+    out.csv_cells(
+        &ctx.dir,
+        "certificate.csv",
+        &["check", "margin", "x1", "x2", "x3", "t", "holds"],
+        &rows,
+    )?;
+    let analytic_margins = margins(&analytic.report);
+    let side: Vec<Vec<String>> = report
+        .checks
+        .iter()
+        .map(|k| {
+            let key = condition_key(&k.name);
+            vec![
+                key.to_string(),
+                analytic_margins
+                    .get(key)
+                    .and_then(Value::as_f64)
+                    .map_or("NaN".into(), fmt_f64),
+                fmt_f64(k.margin),
+            ]
+        })
+        .collect();
+    out.csv_cells(
+        &ctx.dir,
+        "certificate_vs_analytic.csv",
+        &["condition", "analytic_margin", "learned_margin"],
+        &side,
+    )?;
+    out.facts.insert(
+        "certificate_learned".into(),
+        Value::Object(margins(&report)),
+    );
+    out.facts.insert(
+        "certificate_analytic".into(),
+        Value::Object(analytic_margins),
+    );
+    out.facts.insert(
+        "certificate_learned_all_hold".into(),
+        json!(report.all_hold()),
+    );
+    for k in &report.checks {
+        out.check(
+            format!("learned networks: {} on a {per_axis}³ grid", k.name),
+            "learned to zero loss on the training data (§5.4.4; residuals allowed, §5.4.3)",
+            format!("margin {}", sig3(k.margin)),
+            Some(k.holds),
+        );
+    }
+    // Training history.
+    let history_rows: Vec<Vec<String>> = l
+        .history
+        .iter()
+        .map(|(s, e, v)| vec![s.name().to_string(), e.to_string(), fmt_f64(*v)])
+        .collect();
+    out.csv_cells(
+        &ctx.dir,
+        "training.csv",
+        &["stage", "epoch", "validation_loss"],
+        &history_rows,
+    )?;
+    let stages = [
+        (Stage::Metric, "metric loss (5.53)"),
+        (Stage::FeedbackPotential, "u_f(x) MSE (5.54)"),
+        (Stage::OutputPotential, "u_f(y) MSE (5.54)"),
+    ];
+    let series: Vec<Series> = stages
+        .iter()
+        .map(|(stage, label)| {
+            Series::line(
+                *label,
+                l.history
+                    .iter()
+                    .filter(|(s, _, _)| s == stage)
+                    .map(|(_, e, v)| ((*e + 1) as f64, *v))
+                    .collect(),
+            )
+        })
+        .collect();
+    out.picture(crate::plot::line_plot(
+        &ctx.dir.join("training"),
+        &LinePlot {
+            title: "Learned networks: validation loss per epoch".into(),
+            x_label: "epoch".into(),
+            y_label: "validation loss [–]".into(),
+            series,
+            size: (1000, 600),
+            legend: LegendPosition::UpperRight,
+            ..Default::default()
+        },
+    ))?;
+    if !ctx.thesis_networks {
+        out.text(&ctx.dir, "networks.json", &l.net.to_json()?)?;
+    }
+    out.note(format!(
+        "certificate.json / certificate.csv: the learned networks' certificate report on a \
+         {per_axis}³ grid of the certificate box, with the learned constants — (5.14b) lower \
+         with p̲, (5.14b) upper at 1.01 × the largest λ_max(P) on the grid, (5.14a) with ρ, λ, \
+         the closed-loop (5.9)/(5.28d) at κ = ρ/2, Killing (5.15) with ε, the integrability \
+         residuals δ of (5.16) (u_f(x)) and (5.38) (u_f(y)) against tolerance 0, and Thm 5.4.2's \
+         admissible residual; certificate_vs_analytic.csv puts each margin next to the analytic \
+         metric's (fig-5-1/certificate.json). Negative margins are failures, reported as they \
+         are: a learned u_f is never exactly integrable (δ > 0), so the closed-loop (5.9) is not \
+         certified even where the metric conditions hold; the runs converge nonetheless. \
+         training.csv/svg: validation loss per epoch of the three networks; networks.json: the \
+         weights (tiltlab_contraction::learned::LearnedLorenz::to_json; not written for the \
+         thesis size)."
+    ));
+    Ok(())
+}
+
+/// A training summary as JSON.
+fn summary_json(s: &tiltlab_contraction::learned::TrainingSummary) -> Value {
+    json!({
+        "epochs": s.epochs,
+        "returned_epoch": s.returned_epoch,
+        "training_loss": s.training_loss,
+        "validation_loss": s.validation_loss,
+        "initial_validation_loss": s.initial_validation_loss,
+    })
 }
