@@ -166,9 +166,10 @@ fn analytic_certificate(
 }
 
 /// Solves the Lorenz metric SDP (min cond(P̃) at the experiment's ρ, λ, margin μ = 10, on 201
-/// values of x₁ × the (x₂, x₃) corners of the box) and puts the metric into `ex`.
+/// values of x₁ × the (x₂, x₃) corners of the box; for output feedback in the decoupled form
+/// P̃ e₁ ∥ e₁, so that u_f(y) = p̃₁₁ y is exact) and puts the metric into `ex`.
 #[cfg(feature = "sdp")]
-fn solve_sdp(ex: &mut LorenzExperiment) -> Result<Value> {
+fn solve_sdp(ex: &mut LorenzExperiment, output_feedback: bool) -> Result<Value> {
     use tiltlab_contraction::sdp::{
         MetricObjective, MetricSdpOptions, SolverSettings, lorenz_metric_sdp, lorenz_sdp_samples,
     };
@@ -178,6 +179,7 @@ fn solve_sdp(ex: &mut LorenzExperiment) -> Result<Value> {
         objective: MetricObjective::MinConditionNumber { rho: ex.rho },
         margin: 10.0,
         settings: SolverSettings::default(),
+        decouple: output_feedback.then_some(0),
     };
     let sol = lorenz_metric_sdp(&ex.system, &samples, &options)?;
     ex.metric = sol.lorenz_metric()?;
@@ -195,6 +197,7 @@ fn solve_sdp(ex: &mut LorenzExperiment) -> Result<Value> {
         "sample_margin": sol.sample_margin,
         "samples": sol.n_samples,
         "iterations": sol.iterations,
+        "decoupled_output_form": output_feedback,
         "solve_seconds": sol.solve_time.as_secs_f64(),
         "wall_seconds": sol.wall_time.as_secs_f64(),
     }))
@@ -292,23 +295,16 @@ pub fn run(args: &LorenzArgs) -> Result<()> {
     let sdp = Value::Null;
     #[cfg(feature = "sdp")]
     let sdp = if args.metric == LorenzMetricArg::Sdp {
-        solve_sdp(&mut ex)?
+        solve_sdp(&mut ex, args.r#loop == LorenzLoop::OutputFeedback)?
     } else {
         Value::Null
     };
     #[cfg(feature = "sdp")]
     if args.metric == LorenzMetricArg::Sdp {
-        if args.r#loop == LorenzLoop::OutputFeedback {
-            ex.metric.output_potential().map_err(|e| {
-                anyhow::anyhow!(
-                    "--metric sdp: the SDP metric has no output potential for y = x₁ ({e}); \
-                     use --metric analytic for output feedback"
-                )
-            })?;
-        }
         notes.push(
             "the closed loop ran with the SDP metric P = DΦᵀ P̃ DΦ (min cond(P̃) at the \
-             experiment's ρ and λ) and its potential u_f = e₁ᵀ P̃ Φ"
+             experiment's ρ and λ; for output feedback in the decoupled form P̃ e₁ ∥ e₁) and \
+             its potential u_f = e₁ᵀ P̃ Φ (output feedback: u_f(y) = p̃₁₁ y)"
                 .to_string(),
         );
     }

@@ -173,8 +173,11 @@ fn sdp_metric_runs_the_adaptive_loop_and_certifies() {
     for key in ["pd_margin", "contraction_margin", "killing_margin"] {
         assert!(margin(&v, key) > 0.0, "`{key}` not positive in {v}");
     }
-    let out = tiltlab(&["lorenz", "output-feedback", "--metric", "sdp"]);
-    assert_eq!(out.status.code(), Some(2));
+    // Output feedback: the decoupled SDP form (P̃ e₁ ∥ e₁), so u_f(y) = p̃₁₁ y is exact.
+    let v = json(&["lorenz", "output-feedback", "--metric", "sdp", "--json"]);
+    assert_eq!(v["sdp"]["decoupled_output_form"], true, "{v}");
+    assert!(num(&v, "final_error") <= 1e-7, "{v}");
+    assert!(margin(&v, "output_integrability_margin") > 0.0, "{v}");
 }
 
 /// The small default networks (2×64, 50 epochs) train in seconds (the contraction crate is

@@ -486,8 +486,13 @@ fn sym_basis<const N: usize>(i: usize, j: usize) -> SMatrix<f64, N, N> {
 
 /// The symmetric matrix whose unknown entries are `y[..N(N+1)/2]` (order of [`sym_pairs`]).
 fn sym_from<const N: usize>(y: &[f64]) -> SMatrix<f64, N, N> {
+    sym_from_pairs::<N>(&sym_pairs(N), y)
+}
+
+/// The symmetric matrix whose entries `pairs[k]` are `y[k]` (the others 0).
+fn sym_from_pairs<const N: usize>(pairs: &[(usize, usize)], y: &[f64]) -> SMatrix<f64, N, N> {
     let mut m = SMatrix::<f64, N, N>::zeros();
-    for (k, (i, j)) in sym_pairs(N).into_iter().enumerate() {
+    for (k, &(i, j)) in pairs.iter().enumerate() {
         let v = y.get(k).copied().unwrap_or(f64::NAN);
         m[(i, j)] = v;
         m[(j, i)] = v;
@@ -756,6 +761,11 @@ pub struct MetricSdpOptions {
     pub margin: f64,
     /// Solver settings.
     pub settings: SolverSettings,
+    /// `Some(k)`: the output-feedback form for y = ξ_k — W_kj = 0 for j ≠ k (the unknowns are
+    /// left out), so W and P̃ = W⁻¹ are block diagonal with P̃ e_k = p̃_kk e_k and, when B = e_k,
+    /// gᵀP = p̃_kk ∂ξ_k/∂x, i.e. (5.38) holds exactly with u_f(y) = p̃_kk y. For the Lorenz
+    /// system (ξ₁ = x₁ = y) use `Some(0)`. `None`: a full W.
+    pub decouple: Option<usize>,
 }
 
 impl MetricSdpOptions {
@@ -927,10 +937,27 @@ where
     F: Fn(f64) -> SVector<f64, M> + ?Sized,
 {
     options.validate()?;
+    if let Some(k) = options.decouple
+        && k >= N
+    {
+        return Err(ContractionError::Dimension {
+            what: "decoupled coordinate index (must be < number of states)",
+            expected: N,
+            got: k,
+        });
+    }
     let start = Instant::now();
     let lambda = options.lambda;
     let mu = options.margin;
-    let pairs = sym_pairs(N);
+    // Output-feedback form: the unknowns W_kj, j ≠ k, are left out (fixed at 0).
+    let pairs: Vec<(usize, usize)> = sym_pairs(N)
+        .into_iter()
+        .filter(|&(i, j)| {
+            options
+                .decouple
+                .is_none_or(|k| i == j || (i != k && j != k))
+        })
+        .collect();
     let nw = pairs.len();
     let s_idx = nw; // t or ρ
     let b = map.straightened_input();
@@ -1020,7 +1047,7 @@ where
         wall_time: Duration::ZERO,
     };
     if sol.status.is_solved() {
-        let w = sym_from::<N>(&sol.y);
+        let w = sym_from_pairs::<N>(&pairs, &sol.y);
         let s = sol.y.get(s_idx).copied().unwrap_or(f64::NAN);
         match options.objective {
             MetricObjective::MinConditionNumber { .. } => out.condition_bound = s,

@@ -30,6 +30,7 @@ fn options(objective: MetricObjective, margin: f64) -> MetricSdpOptions {
         objective,
         margin,
         settings: SolverSettings::default(),
+        decouple: None,
     }
 }
 
@@ -358,4 +359,63 @@ fn sdp_generic_route_checks_the_straightening_and_matches_the_lorenz_metric() {
         assert!((m_generic.potential(&x, 0.0) - m_same.potential(&x, 0.0)).amax() < 1e-12);
         assert!((m_lorenz.metric(&x, 0.0) - m_same.metric(&x, 0.0)).amax() < 1e-5);
     }
+}
+
+/// The output-feedback form (`decouple: Some(0)`): W₀₁ = W₀₂ = 0 are left out of the SDP, so
+/// P̃ e₁ ∥ e₁ and u_f(y) = p̃₁₁ y satisfies (5.38) exactly; the metric still certifies (5.14a)
+/// between its samples, and the output-feedback loop runs with it.
+#[test]
+fn sdp_output_feedback_form_decouples_the_output_coordinate() {
+    let samples = lorenz_sdp_samples(201).expect("samples");
+    let ex = LorenzExperiment::thesis_choice();
+    let sol = lorenz_metric_sdp(
+        &Lorenz::thesis(),
+        &samples,
+        &MetricSdpOptions {
+            decouple: Some(0),
+            ..options(MetricObjective::MinConditionNumber { rho: ex.rho }, 10.0)
+        },
+    )
+    .expect("sdp");
+    println!(
+        "decoupled SDP at ρ = {}: {:?}, cond(P̃) = {:.3}, sample margin {:.3e}, {} iterations",
+        ex.rho, sol.status, sol.condition_number, sol.sample_margin, sol.iterations
+    );
+    assert_eq!(sol.status, SdpStatus::Solved);
+    let p = sol.p_tilde.expect("P̃");
+    println!("  P̃ = {p:.6}");
+    // Left-out unknowns are exactly 0 in W, so in P̃ = W⁻¹ to round-off.
+    assert!(p[(0, 1)].abs() <= 1e-12 * p[(0, 0)] && p[(0, 2)].abs() <= 1e-12 * p[(0, 0)]);
+    let metric = sol.lorenz_metric().expect("metric");
+    let potential = metric.output_potential().expect("output potential exists");
+    let grid = grid41();
+    let sys = Lorenz::thesis();
+    let out = tiltlab_contraction::certificate::output_integrability(
+        &sys, &metric, &potential, &grid, 1e-9,
+    );
+    println!("  output integrability (5.38) margin {:+.3e}", out.margin);
+    assert!(out.holds, "{out:?}");
+    let [_, on_grid, on_scan] = certificates("decoupled SDP", &metric, &samples, ex.rho);
+    assert!(lmi(&on_grid).0 > 0.0 && lmi(&on_scan).0 > 0.0);
+    // The full-W solve at the same ρ can only do better in condition number.
+    let full = lorenz_metric_sdp(
+        &sys,
+        &samples,
+        &options(MetricObjective::MinConditionNumber { rho: ex.rho }, 10.0),
+    )
+    .expect("sdp");
+    println!("  full W: cond(P̃) = {:.3}", full.condition_number);
+    assert!(full.condition_number <= sol.condition_number * (1.0 + 1e-6));
+    // An out-of-range coordinate is a dimension error.
+    assert!(matches!(
+        lorenz_metric_sdp(
+            &sys,
+            &samples,
+            &MetricSdpOptions {
+                decouple: Some(3),
+                ..options(MetricObjective::MinConditionNumber { rho: ex.rho }, 10.0)
+            },
+        ),
+        Err(ContractionError::Dimension { .. })
+    ));
 }
