@@ -356,6 +356,13 @@ pub fn run(args: &LorenzArgs) -> Result<()> {
         }
         (None, LorenzLoop::OutputFeedback) => summary(&ex.run_output_feedback(args.run)?, false),
     };
+    if args.sigma_mod > 0.0 {
+        notes.push(format!(
+            "sigma-modification {} leaks theta_hat towards 0: theta_hat is biased and the error \
+             does not converge exactly",
+            args.sigma_mod
+        ));
+    }
     let samples = ex.certificate_box(args.grid)?;
     let report = match &learned {
         Some(l) => l.certificate(&ex, &samples),
