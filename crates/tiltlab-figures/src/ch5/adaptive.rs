@@ -292,7 +292,7 @@ impl<const D: usize> AdaptiveSet<D> {
             t,
             x: &main.x,
         }];
-        let fig = self.figs[0];
+        let fig = self.source.figure(self.figs[0]);
         state_picture(
             ctx,
             out,
@@ -430,7 +430,7 @@ impl<const D: usize> AdaptiveSet<D> {
             ),
             bound_pts,
         ));
-        let fig = self.figs[1];
+        let fig = self.source.figure(self.figs[1]);
         out.picture(crate::plot::line_plot(
             &ctx.dir.join("plot"),
             &LinePlot {
@@ -586,7 +586,7 @@ impl<const D: usize> AdaptiveSet<D> {
                 });
             }
         }
-        let fig = self.figs[2];
+        let fig = self.source.figure(self.figs[2]);
         out.picture(LinePlot::draw_panels(
             &ctx.dir.join("plot"),
             &format!(

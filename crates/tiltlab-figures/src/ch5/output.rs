@@ -209,7 +209,7 @@ impl OutputSet {
                 x: &r.x,
             })
             .collect();
-        let fig = self.figs()[0];
+        let fig = self.source.figure(self.figs()[0]);
         state_picture(
             ctx,
             out,
@@ -421,7 +421,7 @@ impl OutputSet {
             legend: LegendPosition::Hidden,
             ..Default::default()
         };
-        let fig = self.figs()[1];
+        let fig = self.source.figure(self.figs()[1]);
         out.picture(LinePlot::draw_panels(
             &ctx.dir.join("plot"),
             &format!(

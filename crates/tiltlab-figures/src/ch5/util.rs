@@ -180,6 +180,14 @@ impl Source {
         matches!(self, Source::Learned(_))
     }
 
+    /// The figure number as shown in picture titles ("Fig 5.8", "Fig 5.8 (learned networks)").
+    pub(crate) fn figure(&self, fig: &str) -> String {
+        match self {
+            Source::Analytic => fig.to_string(),
+            Source::Learned(_) => format!("{fig} (learned networks)"),
+        }
+    }
+
     /// One sentence for the notes: what the metric and u_f are.
     pub(crate) fn describe(&self) -> String {
         match self {
