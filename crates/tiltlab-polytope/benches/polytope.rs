@@ -4,6 +4,9 @@
 //! zero-moment metrics of one configuration. Sweeps run in rayon pools of 1 and 2 threads;
 //! throughput is reported per cell.
 //!
+//! `docs/bench/scipy_hull_loop.py` is the reference for `fig_3_2_sweep_hull`: the same 61×61
+//! cells, the same 64 subset sums per cell, `scipy.spatial.ConvexHull(points).volume` in a loop.
+//!
 //! `cargo bench -p tiltlab-polytope -- --warm-up-time 1 --measurement-time 3`
 
 use std::hint::black_box;
@@ -16,7 +19,7 @@ use tiltlab_model::presets::{self, TABLE_2_1_CF, TABLE_2_1_UMAX};
 use tiltlab_polytope::hull::{hull, in_house_hull};
 use tiltlab_polytope::sweep::{Grid, star_unconstrained_volume, sweep};
 use tiltlab_polytope::zonotope::{
-    subset_sums, unconstrained_polytope_hull, zonotope, zonotope_volume,
+    force_generators, subset_sums, unconstrained_polytope_hull, zonotope, zonotope_volume,
 };
 use tiltlab_polytope::{Method, Metric, evaluate};
 
@@ -181,6 +184,25 @@ fn fig_3_2_sweep_hull(c: &mut Criterion) {
             })
         });
     }
+    // Reference: the per-cell work outside the hull (platform, F, the 64 subset sums).
+    let pool = pool(1);
+    g.bench_function("61x61_reference_points_only_1_threads", |b| {
+        b.iter(|| {
+            pool.install(|| {
+                sweep(
+                    &grid,
+                    |a, be| {
+                        presets::hexarotor_table_2_1_params(a, be)
+                            .ok()
+                            .map_or(f64::NAN, |p| {
+                                subset_sums(&force_generators(&p)).iter().map(|v| v.z).sum()
+                            })
+                    },
+                    None,
+                )
+            })
+        })
+    });
     g.finish();
 }
 

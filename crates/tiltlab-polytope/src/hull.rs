@@ -17,12 +17,23 @@
 //! coplanar triangles (vertices within 1e−10 · scale of the plane of the facet's largest
 //! triangle, convex union) are merged into the true facets, with points on facet edges dropped.
 //! Its working memory is kept per thread (the hull itself allocates nothing per call once warm;
-//! the point merging and the polytope builders still do). It builds the [`Polytope`] with the
-//! same builders as the parry attempt (the merged mesh, else the exact builder from its facet
-//! planes) and passes the same check on the final facets (every input point inside every facet
-//! within `GEOM_RTOL · scale`, V − E + F = 2) plus one more: the boundary must be consistently
-//! oriented (every directed edge once, its reverse once, every facet counter-clockwise about its
-//! outward normal), which the mesh builders' re-orienting of triangles would otherwise hide.
+//! the point merging and the returned polytope still do). The [`Polytope`] is built **directly
+//! from the merged facets** (the hull's vertices re-indexed, each facet with its plane and its
+//! counter-clockwise polygon; no triangle mesh is rebuilt or re-merged), and its boundary is
+//! checked on that facet structure in `O(E · degree)`: facet vertices within `GEOM_RTOL · scale`
+//! of their planes, every polygon counter-clockwise about its outward normal (positive area),
+//! every directed edge once and its reverse once (a closed, consistently oriented 2-manifold:
+//! stricter than the mesh builders' undirected test, whose re-orienting of triangles would hide
+//! a fold), V − E + F = 2. Then comes the point test of every hull: every input point inside
+//! every facet within `GEOM_RTOL · scale` (all points against all facet planes, a vectorised
+//! sweep over the points' structure of arrays). If the direct polytope fails either check, the
+//! same facets go through the builders of the parry attempt (the merged fan-triangle mesh, else
+//! the exact builder from the facet planes), each result held to the same two checks, before
+//! the route moves on to parry.
+//!
+//! Point merging ([`MERGE_STEPS`]) is greedy in x order; the candidates (points with another
+//! point within the merge distance) are found by bucketing x, so it is linear for the usual
+//! inputs (see `polytope::dedupe`).
 
 use std::cell::RefCell;
 
@@ -186,6 +197,11 @@ fn planes_of(p: &Polytope) -> impl Iterator<Item = (Vector3<f64>, f64)> + '_ {
     p.halfspaces().map(|h| (*h.normal(), h.offset()))
 }
 
+/// Keeps the smallest violation seen over the rejected builders (the best attempt's).
+fn record(worst: &mut Option<f64>, w: f64) {
+    *worst = Some(worst.map_or(w, |x| x.min(w)));
+}
+
 fn in_house_with(
     s: &mut HullScratch,
     pts: &[Vector3<f64>],
@@ -196,26 +212,31 @@ fn in_house_with(
         Ok(Shape::Solid) => {}
         Ok(Shape::Flat { .. }) | Err(_) => return Err(None),
     }
-    // the builders of the parry route, in the same order: the merged mesh (closed 2-manifold,
-    // V − E + F = 2, every facet vertex on its plane), else the exact builder from the facet
-    // planes (if every point is inside them). The result must have every input point inside
-    // every facet, and (stricter than the parry route) a consistently oriented boundary: the
-    // mesh builders re-orient triangles outward, which would hide a fold.
     let mut worst = None;
-    let mut accept = |s: &mut HullScratch, p: Polytope| -> Result<Polytope, ()> {
+    // First the polytope straight from the kernel's facet polygons and planes: its boundary
+    // (facet vertices on their planes, counter-clockwise polygons, every directed edge once and
+    // its reverse once, V − E + F = 2) is checked when it is built; then every input point
+    // against every facet.
+    if let Ok(p) = s.polytope(scale) {
+        if s.count_violations(planes_of(&p), tol) == 0 {
+            return Ok(p);
+        }
+        record(&mut worst, s.worst_violation(planes_of(&p)));
+    }
+    // Else the builders of the parry route, in the same order: the merged mesh (closed
+    // 2-manifold, V − E + F = 2, every facet vertex on its plane), else the exact builder from
+    // the facet planes (if every point is inside them). The result must pass the same two
+    // checks: every input point inside every facet, and the oriented boundary (stricter than
+    // the parry route: the mesh builders re-orient triangles outward, which would hide a fold).
+    let accept = |s: &mut HullScratch, p: Polytope, worst: &mut Option<f64>| {
         if s.count_violations(planes_of(&p), tol) > 0 {
-            let w = s.worst_violation(planes_of(&p));
-            worst = Some(worst.map_or(w, |x: f64| x.min(w)));
-            return Err(());
+            record(worst, s.worst_violation(planes_of(&p)));
+            return None;
         }
-        if s.oriented_surface(&p) {
-            Ok(p)
-        } else {
-            Err(())
-        }
+        s.oriented_surface(&p).then_some(p)
     };
     if let Ok(p) = Polytope::from_triangles_merged(pts, s.triangles(), scale)
-        && let Ok(p) = accept(s, p)
+        && let Some(p) = accept(s, p, &mut worst)
     {
         return Ok(p);
     }
@@ -226,13 +247,12 @@ fn in_house_with(
     if s.count_violations(facets.clone(), tol) == 0 {
         let halfspaces: Vec<Halfspace> = facets.map(|(n, b)| Halfspace::unit(n, b)).collect();
         if let Ok(p) = Polytope::from_vertices_and_halfspaces(pts, &halfspaces)
-            && let Ok(p) = accept(s, p)
+            && let Some(p) = accept(s, p, &mut worst)
         {
             return Ok(p);
         }
     } else {
-        let w = s.worst_violation(facets);
-        worst = Some(worst.map_or(w, |x: f64| x.min(w)));
+        record(&mut worst, s.worst_violation(facets));
     }
     Err(worst)
 }

@@ -11,8 +11,11 @@
 //!   points that are vertices (active normals of rank 3) and the half-spaces that are facets
 //!   (≥ 3 non-collinear active vertices), and checks the boundary (V − E + F = 2, each edge in
 //!   exactly two facets);
-//! - [`Polytope::from_points`]: the *hull* route through parry, validated (every input point must
-//!   satisfy every facet within tolerance), see [`crate::hull`].
+//! - [`Polytope::from_points`]: the *hull* route (an in-house Quickhull first, parry and brute
+//!   force as fallbacks), validated (every input point must satisfy every facet within
+//!   tolerance; the in-house polytope is built directly from its oriented facet polygons and
+//!   its boundary checked for a consistently oriented closed 2-manifold with V − E + F = 2), see
+//!   [`crate::hull`].
 //!
 //! Volume by the divergence theorem, `V = ⅓ Σ_f A_f n_f·(x_f − c)`.
 
@@ -117,6 +120,19 @@ pub struct Facet {
 /// to w ≈ 1e−7 = [`FLAT_RTOL`].
 const VERTEX_RANK_TOL: f64 = 1e-14;
 
+/// Reusable buffers of [`Polytope::check_oriented_boundary`] (outgoing edges per vertex).
+#[derive(Debug, Default, Clone)]
+pub(crate) struct BoundaryScratch {
+    /// Vertex `a`'s outgoing edges are `heads[first[a]..first[a + 1]]`.
+    first: Vec<u32>,
+    /// Edge heads, grouped by tail vertex.
+    heads: Vec<u32>,
+    /// Fill cursors per vertex.
+    fill: Vec<u32>,
+    /// Per vertex: the last facet it was seen on.
+    seen: Vec<u32>,
+}
+
 /// A convex polytope in ℝ³ (possibly empty or lower-dimensional).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Polytope {
@@ -154,27 +170,111 @@ pub(crate) fn plane_basis(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
     (u, w)
 }
 
-/// Removes points within `tol` (max-norm) of another kept point (sweep over x-sorted points,
-/// O(n log n) for well-separated inputs); survivors keep their input order.
+/// Removes points within `tol` (max-norm) of another kept point; survivors keep their input
+/// order.
+///
+/// The rule is greedy in x order (ties by input index): each kept point removes the later points
+/// within `tol` of it. Only points with a neighbour within `tol` can be removed or remove, so
+/// those are found first, in O(n) for well-spread inputs: the points are bucketed by x (buckets
+/// at least `2 tol` wide, so a pair within `tol` lies in one bucket or two adjacent ones; the
+/// margin of half a bucket dwarfs the rounding of the bucket index `(x − min x) / width`) and
+/// only pairs in the same or adjacent buckets are compared. The greedy rule then runs on those
+/// points alone, sorted; the result is the one of the greedy rule over all points. Clusters of
+/// equal x (subset sums of symmetric generators) share a bucket and cost a few compares per
+/// pair.
 pub(crate) fn dedupe(points: &[Vector3<f64>], tol: f64) -> Vec<Vector3<f64>> {
     let n = points.len();
-    let mut idx: Vec<usize> = (0..n).collect();
-    idx.sort_unstable_by(|&a, &b| points[a].x.total_cmp(&points[b].x).then(a.cmp(&b)));
-    let mut removed = vec![false; n];
-    for (k, &i) in idx.iter().enumerate() {
+    let near = |p: &Vector3<f64>, q: &Vector3<f64>| {
+        (q.y - p.y).abs() <= tol && (q.z - p.z).abs() <= tol && (q.x - p.x).abs() <= tol
+    };
+    let (mut lo, mut hi, mut finite) = (f64::INFINITY, f64::NEG_INFINITY, true);
+    for p in points {
+        finite &= p.x.is_finite();
+        lo = if p.x < lo { p.x } else { lo };
+        hi = if p.x > hi { p.x } else { hi };
+    }
+    let width = (2.0 * tol).max((hi - lo) / n as f64);
+    let inv_width = 1.0 / width;
+    // (a subnormal width would overflow its reciprocal: then the plain sweep)
+    if n < 2 || !(finite && width > 0.0 && width.is_finite() && inv_width.is_finite()) {
+        return dedupe_sorted(points, (0..n).collect(), tol);
+    }
+    // counting sort into n + 1 buckets of x
+    let bucket: Vec<usize> = points
+        .iter()
+        .map(|p| (((p.x - lo) * inv_width) as usize).min(n))
+        .collect();
+    let mut start = vec![0u32; n + 3];
+    for &b in &bucket {
+        start[b + 2] += 1;
+    }
+    for b in 2..n + 3 {
+        start[b] += start[b - 1];
+    }
+    let mut ids = vec![0u32; n];
+    for (i, &b) in bucket.iter().enumerate() {
+        let slot = &mut start[b + 1];
+        ids[*slot as usize] = i as u32;
+        *slot += 1;
+    }
+    // bucket b is ids[start[b]..start[b + 1]]
+    let mut involved: Vec<usize> = Vec::new();
+    let mut flagged = vec![false; n];
+    for b in 0..=n {
+        let (s0, s1, s2) = (
+            start[b] as usize,
+            start[b + 1] as usize,
+            start[(b + 2).min(n + 1)] as usize,
+        );
+        for k in s0..s1 {
+            let i = ids[k] as usize;
+            for &j in &ids[k + 1..s2] {
+                let j = j as usize;
+                if near(&points[i], &points[j]) {
+                    for m in [i, j] {
+                        if !flagged[m] {
+                            flagged[m] = true;
+                            involved.push(m);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    if involved.is_empty() {
+        return points.to_vec();
+    }
+    dedupe_sorted(points, involved, tol)
+}
+
+/// The greedy rule of [`dedupe`] on the candidates `cand` (the other points are kept): sorted by
+/// (x in the order of `f64::total_cmp`, input index), each kept candidate removes the later ones
+/// within `tol`, sweeping while x is within `tol`.
+fn dedupe_sorted(points: &[Vector3<f64>], mut cand: Vec<usize>, tol: f64) -> Vec<Vector3<f64>> {
+    cand.sort_unstable_by(|&a, &b| points[a].x.total_cmp(&points[b].x).then(a.cmp(&b)));
+    let mut removed = vec![false; points.len()];
+    for (k, &i) in cand.iter().enumerate() {
         if removed[i] {
             continue;
         }
-        for &j in &idx[k + 1..] {
-            if points[j].x - points[i].x > tol {
+        let p = points[i];
+        for &j in &cand[k + 1..] {
+            let q = points[j];
+            if q.x - p.x > tol {
                 break;
             }
-            if !removed[j] && (points[j] - points[i]).amax() <= tol {
+            if !removed[j] && (q - p).amax() <= tol {
                 removed[j] = true;
             }
         }
     }
-    (0..n).filter(|&i| !removed[i]).map(|i| points[i]).collect()
+    let mut kept = Vec::with_capacity(points.len());
+    kept.extend(
+        (0..points.len())
+            .filter(|&i| !removed[i])
+            .map(|i| points[i]),
+    );
+    kept
 }
 
 /// Affine dimension of a point set and, for dimension 2, its plane's unit normal.
@@ -671,6 +771,171 @@ impl Polytope {
         Ok(p)
     }
 
+    /// A solid from facet polygons that are already oriented: `facets[f].vertices` index
+    /// `vertices` counter-clockwise about the outward `facets[f].normal` (the in-house hull's
+    /// merged facets, see [`crate::quickhull`]). Nothing is re-oriented, merged or re-ordered;
+    /// the boundary is checked by [`Polytope::check_oriented_boundary`] (the checks of the mesh
+    /// builders, plus orientation), which is `O(E · degree)` on the facet structure.
+    ///
+    /// # Errors
+    /// [`PolytopeError::Inconsistent`] if the check fails.
+    pub(crate) fn from_oriented_facets(
+        vertices: Vec<Vector3<f64>>,
+        facets: Vec<Facet>,
+        scale: f64,
+        scratch: &mut BoundaryScratch,
+    ) -> Result<Self, PolytopeError> {
+        let p = Polytope {
+            dim: Some(3),
+            vertices,
+            facets,
+            scale,
+        };
+        p.check_oriented_boundary(scratch)?;
+        Ok(p)
+    }
+
+    /// Whether a solid's boundary is a consistently oriented closed 2-manifold of genus 0:
+    /// at least 4 facets and 4 vertices; every facet has ≥ 3 vertices (valid indices), each
+    /// within `GEOM_RTOL · scale` of the facet's plane, and positive area about its outward
+    /// normal (counter-clockwise seen from outside); every directed edge `a → b` occurs exactly
+    /// once and its reverse `b → a` exactly once (so every edge joins exactly two facets, and
+    /// they agree on its orientation); and V − E + F = 2 with every vertex on the boundary.
+    ///
+    /// This is stronger than the undirected test of the mesh builders (which turn every
+    /// triangle outward and so would hide a fold, whose area would count with the wrong sign).
+    /// Cost: one pass over the facet polygons plus `O(E · degree)` for the edge pairing (a
+    /// per-vertex list of outgoing edges, in `scratch`), no sort.
+    ///
+    /// # Errors
+    /// [`PolytopeError::Inconsistent`] naming the largest off-plane distance found (0 if the
+    /// failure is topological) and the Euler characteristic (0 if not reached).
+    pub(crate) fn check_oriented_boundary(
+        &self,
+        scratch: &mut BoundaryScratch,
+    ) -> Result<(), PolytopeError> {
+        let tol = GEOM_RTOL * self.scale;
+        let nv = self.vertices.len();
+        let bad = |max_violation: f64, euler: i64| PolytopeError::Inconsistent {
+            max_violation,
+            tolerance: tol,
+            euler,
+        };
+        if self.dim != Some(3)
+            || self.facets.len() < 4
+            || self.facets.len() >= u32::MAX as usize
+            || nv < 4
+            || nv >= u32::MAX as usize
+        {
+            return Err(bad(0.0, 0));
+        }
+        // per facet: indices, on-plane, orientation; out-degree per vertex
+        let verts = &self.vertices[..];
+        let first = &mut scratch.first;
+        first.clear();
+        first.resize(nv + 1, 0);
+        let seen = &mut scratch.seen;
+        seen.clear();
+        seen.resize(nv, u32::MAX);
+        let mut n_directed = 0usize;
+        for (fi, f) in self.facets.iter().enumerate() {
+            let c = &f.vertices[..];
+            let Some(&i0) = c.first() else {
+                return Err(bad(0.0, 0));
+            };
+            if c.len() < 3 || i0 >= nv {
+                return Err(bad(0.0, 0));
+            }
+            // one pass: valid index, none twice in this polygon, out-degree, distance from the
+            // plane, and the fan Σ_k ((v_k − o) × (v_{k+1} − o)) · n from the first vertex o
+            let [nx, ny, nz] = [f.normal.x, f.normal.y, f.normal.z];
+            let o = verts[i0];
+            let mut off_plane: f64 = 0.0;
+            let mut twice_area = 0.0;
+            let mut p = [0.0; 3];
+            for &i in c {
+                match seen.get_mut(i) {
+                    Some(s) if *s != fi as u32 => *s = fi as u32,
+                    _ => return Err(bad(0.0, 0)),
+                }
+                first[i + 1] += 1;
+                let v = verts[i];
+                off_plane = off_plane.max((nx * v.x + ny * v.y + nz * v.z - f.offset).abs());
+                let r = [v.x - o.x, v.y - o.y, v.z - o.z];
+                twice_area += nx * (p[1] * r[2] - p[2] * r[1])
+                    + ny * (p[2] * r[0] - p[0] * r[2])
+                    + nz * (p[0] * r[1] - p[1] * r[0]);
+                p = r;
+            }
+            // NaN fails both tests
+            if off_plane.is_nan() || off_plane > tol {
+                return Err(bad(off_plane, 0));
+            }
+            if twice_area.is_nan() || twice_area <= 0.0 {
+                return Err(bad(0.0, 0));
+            }
+            n_directed += c.len();
+        }
+        // outgoing edges grouped by tail (compressed rows)
+        for a in 0..nv {
+            if first[a + 1] == 0 {
+                return Err(bad(0.0, 0)); // a vertex on no facet
+            }
+            first[a + 1] += first[a];
+        }
+        let heads = &mut scratch.heads;
+        heads.clear();
+        heads.resize(n_directed, u32::MAX);
+        let fill = &mut scratch.fill;
+        fill.clear();
+        fill.extend_from_slice(&first[..nv]);
+        for f in &self.facets {
+            let c = &f.vertices;
+            let mut a = c[c.len() - 1];
+            for &b in c {
+                heads[fill[a] as usize] = b as u32;
+                fill[a] += 1;
+                a = b;
+            }
+        }
+        // Each directed edge once, its reverse once: no tail has a head twice, and every
+        // "up" edge a → b (a < b) has its reverse; as many up edges as down edges then makes
+        // the reversal a bijection, so every down edge has its reverse too.
+        // (degrees are small: plain scans, not the vectorised `contains`, whose set-up costs
+        // more than the search)
+        #[allow(clippy::manual_contains)]
+        let has = |list: &[u32], x: u32| list.iter().any(|&y| y == x);
+        let (mut up, mut down) = (0usize, 0usize);
+        for a in 0..nv {
+            let out = &heads[first[a] as usize..first[a + 1] as usize];
+            for (k, &b) in out.iter().enumerate() {
+                if has(&out[k + 1..], b) {
+                    return Err(bad(0.0, 0));
+                }
+                let b = b as usize;
+                if b > a {
+                    up += 1;
+                    let back = &heads[first[b] as usize..first[b + 1] as usize];
+                    if !has(back, a as u32) {
+                        return Err(bad(0.0, 0));
+                    }
+                } else if b < a {
+                    down += 1;
+                } else {
+                    return Err(bad(0.0, 0));
+                }
+            }
+        }
+        if up != down {
+            return Err(bad(0.0, 0));
+        }
+        let euler = nv as i64 - (n_directed / 2) as i64 + self.facets.len() as i64;
+        if !n_directed.is_multiple_of(2) || euler != 2 {
+            return Err(bad(0.0, euler));
+        }
+        Ok(())
+    }
+
     /// A lower-dimensional polytope from points spanning < 3 dimensions.
     pub(crate) fn flat(points: &[Vector3<f64>], scale: f64) -> Self {
         let tol = GEOM_RTOL * scale;
@@ -803,11 +1068,9 @@ impl Polytope {
 
     /// Area of facet `f` (polygon area in its plane).
     pub fn facet_area(&self, f: &Facet) -> f64 {
-        polygon_area_3d(
-            &f.vertices
-                .iter()
-                .map(|&i| self.vertices[i])
-                .collect::<Vec<_>>(),
+        indexed_polygon_area_3d(
+            f.vertices.len(),
+            |k| self.vertices[f.vertices[k]],
             &f.normal,
         )
     }
@@ -1080,13 +1343,23 @@ fn order_facet(
 
 /// Area of a planar polygon in 3-D with unit normal `n` (absolute value).
 pub(crate) fn polygon_area_3d(poly: &[Vector3<f64>], n: &Vector3<f64>) -> f64 {
-    if poly.len() < 3 {
+    indexed_polygon_area_3d(poly.len(), |k| poly[k], n)
+}
+
+/// [`polygon_area_3d`] of the polygon `vertex(0), …, vertex(len − 1)` (no copy of the
+/// vertices; the same operations in the same order, so the same value).
+fn indexed_polygon_area_3d(
+    len: usize,
+    vertex: impl Fn(usize) -> Vector3<f64>,
+    n: &Vector3<f64>,
+) -> f64 {
+    if len < 3 {
         return 0.0;
     }
-    let o = poly[0];
+    let o = vertex(0);
     let mut s = Vector3::zeros();
-    for k in 1..poly.len() - 1 {
-        s += (poly[k] - o).cross(&(poly[k + 1] - o));
+    for k in 1..len - 1 {
+        s += (vertex(k) - o).cross(&(vertex(k + 1) - o));
     }
     0.5 * s.dot(n).abs()
 }
@@ -1348,6 +1621,89 @@ mod tests {
         hs.push(hs[0]);
         hs.push(Halfspace::new(Vector3::new(1.0, 1.0, 1.0), 100.0).expect("valid"));
         assert!((hrep_volume(&hs, 4.0) - 8.0).abs() < 1e-12);
+    }
+
+    /// The oriented-boundary check of the direct hull constructor accepts a cube and rejects a
+    /// reversed facet (a fold), a missing facet (an open surface), a facet vertex off its plane,
+    /// a vertex listed twice in a polygon and an unused vertex (V − E + F ≠ 2).
+    #[test]
+    fn oriented_boundary_check_rejects_folds_holes_and_off_plane_vertices() {
+        let c = cube(1.0);
+        let mut scratch = BoundaryScratch::default();
+        let build = |verts: Vec<Vector3<f64>>, facets: Vec<Facet>, s: &mut BoundaryScratch| {
+            Polytope::from_oriented_facets(verts, facets, 1.0, s)
+        };
+        let (v, f) = (c.vertices().to_vec(), c.facets().to_vec());
+        let p = build(v.clone(), f.clone(), &mut scratch).expect("cube");
+        assert!((p.volume() - 1.0).abs() < 1e-15);
+        let mut folded = f.clone();
+        folded[2].vertices.reverse();
+        assert!(build(v.clone(), folded, &mut scratch).is_err());
+        let mut open = f.clone();
+        open.pop();
+        assert!(build(v.clone(), open, &mut scratch).is_err());
+        let mut moved = v.clone();
+        moved[f[0].vertices[0]] += f[0].normal * 1e-6;
+        assert!(build(moved, f.clone(), &mut scratch).is_err());
+        let mut twice = f.clone();
+        let first = twice[1].vertices[0];
+        twice[1].vertices.push(first);
+        assert!(build(v.clone(), twice, &mut scratch).is_err());
+        let mut extra = v.clone();
+        extra.push(Vector3::new(0.5, 0.5, 0.5));
+        assert!(build(extra, f.clone(), &mut scratch).is_err());
+        // the scratch still works afterwards
+        assert!(build(v, f, &mut scratch).is_ok());
+    }
+
+    /// The bucketed candidate search of `dedupe` gives the greedy rule over all points (the
+    /// plain sorted sweep, `dedupe_sorted` on every point): clusters of equal x, exact and near
+    /// duplicates at distances around `tol`, a subnormal tolerance, a single point.
+    #[test]
+    fn dedupe_matches_the_greedy_sweep_over_all_points() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let tol = 1e-3;
+        for trial in 0..400 {
+            let n = 1 + (next() * 70.0) as usize;
+            let mut pts: Vec<Vector3<f64>> = Vec::new();
+            for _ in 0..n {
+                let p = match pts.len() {
+                    0 => Vector3::new(next(), next(), next()),
+                    m => {
+                        let q = pts[(next() * m as f64) as usize % m];
+                        match (next() * 5.0) as usize {
+                            0 => q,                                                    // duplicate
+                            1 => q + Vector3::new(0.0, next(), next()),                // equal x
+                            2 => q + Vector3::new(next(), next(), next()) * tol * 1.5, // near
+                            3 => q + Vector3::new(tol, -tol, tol) * (next() * 2.0),    // at ±tol
+                            _ => Vector3::new(next(), next(), next()),
+                        }
+                    }
+                };
+                pts.push(p);
+            }
+            let all: Vec<usize> = (0..pts.len()).collect();
+            assert_eq!(
+                dedupe(&pts, tol),
+                dedupe_sorted(&pts, all, tol),
+                "trial {trial}"
+            );
+        }
+        let tiny = f64::MIN_POSITIVE * 1e-9;
+        let pts = [
+            Vector3::zeros(),
+            Vector3::zeros(),
+            Vector3::new(tiny, 0.0, 0.0),
+        ];
+        assert_eq!(dedupe(&pts, tiny).len(), 1);
+        assert_eq!(dedupe(&pts[..1], tol).len(), 1);
+        assert!(dedupe(&[], tol).is_empty());
     }
 
     #[test]

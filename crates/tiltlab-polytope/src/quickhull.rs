@@ -33,7 +33,10 @@
 //!    edge); otherwise its triangles stay separate facets. A polygon vertex on exactly two
 //!    facets and on the line through its neighbours (a point on an edge, not a vertex) is then
 //!    removed from both polygons. The facets' polygons (outward normals, counter-clockwise seen
-//!    from outside) and their fan triangulations are the output.
+//!    from outside) are the output, as planes and vertex cycles ([`HullScratch::facet`]) or as
+//!    a [`crate::polytope::Polytope`] built from them directly ([`HullScratch::polytope`]); the
+//!    fan triangulation is built only on request ([`HullScratch::triangles`], for the fallback
+//!    builders).
 //!
 //! # Tolerances
 //! - ε = [`PLANE_RTOL`] · scale = 1e−11 · scale: a point that close to a face is "on" it. The
@@ -45,25 +48,40 @@
 //! - Left-out points ([`SKIP_RTOL`]): at most 1e−10 · scale outside.
 //!
 //! # Validation contract
-//! Nothing here is returned to users unvalidated. The caller ([`crate::hull`]) builds the
-//! [`crate::polytope::Polytope`] with the builders of the parry attempt — from the fan
-//! triangles (`Polytope::from_triangles_merged`: closed 2-manifold, V − E + F = 2, facet
-//! vertices on their planes), else from the facet planes (`from_vertices_and_halfspaces`) — and
-//! accepts it only if **every input point satisfies every facet inequality** within
-//! `GEOM_RTOL · scale` ([`HullScratch::count_violations`]) and, stricter than the parry route,
-//! the boundary is consistently oriented ([`HullScratch::oriented_surface`]: the mesh builder
-//! turns every triangle outward, which would hide a fold and count its area with the wrong
-//! sign). Any failure sends the points on to the parry → rotated parry → brute-force chain.
-//! Numerical trouble inside the algorithm (a horizon or facet boundary that is not one simple
-//! cycle, a zero-area triangle) is reported as [`QuickhullError::Topology`], never papered over.
+//! Nothing here is returned to users unvalidated. The caller ([`crate::hull`]) first takes the
+//! polytope built straight from the merged facets ([`HullScratch::polytope`]); its boundary is
+//! checked when it is built (`Polytope::check_oriented_boundary`: every facet vertex within
+//! `GEOM_RTOL · scale` of its plane, every polygon counter-clockwise about its outward normal,
+//! every directed edge once and its reverse once, V − E + F = 2), and it is accepted only if
+//! **every input point satisfies every facet inequality** within `GEOM_RTOL · scale`
+//! ([`HullScratch::count_violations`]). If not, the builders of the parry attempt get the same
+//! facets — from the fan triangles (`Polytope::from_triangles_merged`: closed 2-manifold,
+//! V − E + F = 2, facet vertices on their planes), else from the facet planes
+//! (`from_vertices_and_halfspaces`) — and their results must pass the same point test and
+//! boundary check ([`HullScratch::oriented_surface`]; the mesh builder turns every triangle
+//! outward, which would hide a fold and count its area with the wrong sign). Any failure sends
+//! the points on to the parry → rotated parry → brute-force chain. Numerical trouble inside the
+//! algorithm (a horizon or facet boundary that is not one simple cycle, a zero-area triangle) is
+//! reported as [`QuickhullError::Topology`], never papered over.
 //!
+//! # Cost
+//! For the 64 subset sums of a hexarotor (63 distinct points, 32 hull vertices, 30
+//! parallelogram facets) the kernel creates ~105 triangles in ~28 point insertions. The cone of
+//! a new point is appended as consecutive faces (a zero-area cone face truncates them again
+//! before anything else changed), and the orphaned outside points are re-assigned while the
+//! visible faces' lists are walked, so an insertion pushes nothing but the new faces.
+
 //! # Allocation
 //! All working memory lives in a [`HullScratch`] that the caller keeps (the hull route holds one
-//! per thread), so a sweep allocates nothing per hull here once the buffers have grown.
+//! per thread), so a sweep allocates nothing per hull here once the buffers have grown, except
+//! the returned [`crate::polytope::Polytope`] itself ([`HullScratch::polytope`]: its vertex list,
+//! its facet list and one index list per facet; the boundary check's buffers are in the
+//! scratch).
 
 use nalgebra::Vector3;
 
-use crate::polytope::{FLAT_RTOL, Polytope};
+use crate::PolytopeError;
+use crate::polytope::{BoundaryScratch, FLAT_RTOL, Facet, Polytope};
 
 /// Relative visibility tolerance: a point counts as outside a face when its signed distance
 /// exceeds `PLANE_RTOL · scale`.
@@ -199,10 +217,6 @@ pub(crate) struct HullScratch {
     horizon: Vec<HorizonEdge>,
     /// Per vertex: the horizon edge starting at it (`NONE` between searches).
     hz_start: Vec<u32>,
-    new_faces: Vec<u32>,
-    /// Planes of the cone faces being added.
-    cone: Vec<(P3, f64, f64)>,
-    orphans: Vec<u32>,
     mark: u32,
     // ---- merging and output ----
     group: Vec<u32>,
@@ -221,8 +235,10 @@ pub(crate) struct HullScratch {
     /// Facet planes (local coordinates).
     planes: Vec<(P3, f64)>,
     tris: Vec<[usize; 3]>,
-    /// Directed edges of a built polytope (orientation check).
-    edge_keys: Vec<u64>,
+    /// Per input point: its index among the hull's vertices (`NONE` if not a vertex).
+    vmap: Vec<u32>,
+    /// Buffers of the boundary check of a built polytope.
+    boundary: BoundaryScratch,
     /// Whether the last `compute` gave a solid (the outputs are valid).
     solid: bool,
 }
@@ -250,16 +266,24 @@ impl HullScratch {
         if n > MAX_POINTS {
             return Err(QuickhullError::TooMany { n_points: n });
         }
+        // bounding box; `0 · c` is NaN exactly for a NaN or infinite `c`, so one sum flags any
+        // non-finite coordinate without a branch per coordinate (its index is then looked up)
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for (i, q) in points.iter().enumerate() {
+        let mut poison = 0.0;
+        for q in points {
             for k in 0..3 {
                 let c = q[k];
-                if !c.is_finite() {
-                    return Err(QuickhullError::NonFinite { index: i });
-                }
-                lo[k] = lo[k].min(c);
-                hi[k] = hi[k].max(c);
+                poison += 0.0 * c;
+                lo[k] = if c < lo[k] { c } else { lo[k] };
+                hi[k] = if c > hi[k] { c } else { hi[k] };
             }
+        }
+        if poison.is_nan() {
+            let index = points
+                .iter()
+                .position(|q| q.iter().any(|c| !c.is_finite()))
+                .unwrap_or(0);
+            return Err(QuickhullError::NonFinite { index });
         }
         if n < 2 {
             return Ok(Shape::Flat { dim: 0 });
@@ -276,16 +300,17 @@ impl HullScratch {
         ];
         self.centre = centre;
         self.p.clear();
+        self.p.extend(
+            points
+                .iter()
+                .map(|q| [q.x - centre[0], q.y - centre[1], q.z - centre[2]]),
+        );
         self.xs.clear();
+        self.xs.extend(points.iter().map(|q| q.x));
         self.ys.clear();
+        self.ys.extend(points.iter().map(|q| q.y));
         self.zs.clear();
-        for q in points {
-            self.p
-                .push([q.x - centre[0], q.y - centre[1], q.z - centre[2]]);
-            self.xs.push(q.x);
-            self.ys.push(q.y);
-            self.zs.push(q.z);
-        }
+        self.zs.extend(points.iter().map(|q| q.z));
         self.next.clear();
         self.next.resize(n, NONE);
         self.hz_start.clear();
@@ -318,17 +343,18 @@ impl HullScratch {
         let skip_tol = SKIP_RTOL * scale;
         let mut fi = 0;
         while fi < self.faces.len() {
-            let f = self.faces[fi];
+            let f = &self.faces[fi];
             if !f.alive || f.head == NONE {
                 fi += 1;
                 continue;
             }
-            match self.add_point(f.far, fi as u32, eps) {
+            let (far, far_d) = (f.far, f.far_d);
+            match self.add_point(far, fi as u32, eps) {
                 Ok(()) => fi += 1, // face `fi` is now inside
                 // the visible region of a point barely outside is not a disk: leave the point out
                 // (it is at most `skip_tol` outside) and go on with the face's other points
-                Err(QuickhullError::Topology { .. }) if f.far_d <= skip_tol => {
-                    self.drop_outside(fi as u32, f.far);
+                Err(QuickhullError::Topology { .. }) if far_d <= skip_tol => {
+                    self.drop_outside(fi as u32, far);
                 }
                 Err(e) => return Err(e),
             }
@@ -416,16 +442,16 @@ impl HullScratch {
         );
         let (ab, bc, ca) = (sub(b, a), sub(c, b), sub(a, c));
         let (lab, lbc, lca) = (norm2(ab), norm2(bc), norm2(ca));
-        // the cross product at the vertex opposite the longest edge; all three are the same
-        // vector in exact arithmetic (computing them all avoids an unpredictable branch)
-        let (n_c, n_a, n_b) = (cross(bc, ca), cross(ca, ab), cross(ab, bc));
-        let n = if lab >= lbc && lab >= lca {
-            n_c
+        // the cross product at the vertex opposite the longest edge (all three are the same
+        // vector in exact arithmetic); the two edges are selected first, then one product
+        let (e0, e1) = if lab >= lbc && lab >= lca {
+            (bc, ca)
         } else if lbc >= lca {
-            n_a
+            (ca, ab)
         } else {
-            n_b
+            (ab, bc)
         };
+        let n = cross(e0, e1);
         let len = norm2(n).sqrt();
         if len > 0.0 && len.is_finite() {
             let inv = 1.0 / len;
@@ -560,9 +586,12 @@ impl HullScratch {
         self.faces[f0 as usize].mark = vis;
         while let Some(f) = self.stack.pop() {
             self.visible.push(f);
-            let face = self.faces[f as usize];
+            let (fv, fadj, fadj_e) = {
+                let face = &self.faces[f as usize];
+                (face.v, face.adj, face.adj_e)
+            };
             for k in 0..3 {
-                let g = face.adj[k];
+                let g = fadj[k];
                 let gm = self.faces[g as usize].mark;
                 if gm == vis {
                     continue;
@@ -576,10 +605,10 @@ impl HullScratch {
                     self.stack.push(g);
                 } else {
                     self.faces[g as usize].mark = hid;
-                    let j = face.adj_e[k];
+                    let j = fadj_e[k];
                     self.horizon.push(HorizonEdge {
-                        a: face.v[k],
-                        b: face.v[(k + 1) % 3],
+                        a: fv[k],
+                        b: fv[(k + 1) % 3],
                         g,
                         j,
                     });
@@ -620,46 +649,39 @@ impl HullScratch {
         if steps != self.horizon.len() {
             return bad("horizon has several loops");
         }
-        // every cone face must have an area before anything changes
-        self.cone.clear();
+        // The cone, appended after the existing faces (so its faces have the consecutive ids
+        // `base + k`, k the horizon edge); a zero-area cone face truncates them again before
+        // anything else has changed.
+        let base = self.faces.len();
         for k in 0..self.horizon.len() {
             let h = self.horizon[k];
-            let plane = self.plane([h.a, h.b, eye]);
-            if plane.2 <= 0.0 {
+            let (n, off, area2) = self.plane([h.a, h.b, eye]);
+            if area2 <= 0.0 {
+                self.faces.truncate(base);
                 return bad("zero-area face");
             }
-            self.cone.push(plane);
+            self.faces.push(Face {
+                v: [h.a, h.b, eye],
+                adj: [h.g, NONE, NONE],
+                adj_e: [h.j, 0, 0],
+                n,
+                off,
+                area2,
+                head: NONE,
+                far: NONE,
+                far_d: 0.0,
+                alive: true,
+                mark: 0,
+            });
         }
-        // orphans, then remove the visible faces
-        self.orphans.clear();
-        for &f in &self.visible {
-            let face = &mut self.faces[f as usize];
-            face.alive = false;
-            let mut i = face.head;
-            face.head = NONE;
-            while i != NONE {
-                if i != eye {
-                    self.orphans.push(i);
-                }
-                i = self.next[i as usize];
-            }
-        }
-        // the cone
-        self.new_faces.clear();
-        for k in 0..self.horizon.len() {
+        let new_faces = base as u32..self.faces.len() as u32;
+        for (k, nf) in new_faces.clone().enumerate() {
             let h = self.horizon[k];
-            let nf = self.push_face([h.a, h.b, eye], self.cone[k])?;
-            let face = &mut self.faces[nf as usize];
-            face.adj[0] = h.g;
-            face.adj_e[0] = h.j;
             let g = &mut self.faces[h.g as usize];
             g.adj[h.j as usize] = nf;
             g.adj_e[h.j as usize] = 0;
-            self.new_faces.push(nf);
-        }
-        for k in 0..self.horizon.len() {
-            let nf = self.new_faces[k];
-            let m = self.new_faces[self.hz_start[self.horizon[k].b as usize] as usize];
+            // the cone face after this one shares the edge (b, eye)
+            let m = base as u32 + self.hz_start[h.b as usize];
             let face = &mut self.faces[nf as usize];
             face.adj[1] = m;
             face.adj_e[1] = 2;
@@ -667,18 +689,27 @@ impl HullScratch {
             face.adj[2] = nf;
             face.adj_e[2] = 1;
         }
-        // re-assign the orphans to the first new face they are outside of
-        for o in 0..self.orphans.len() {
-            let i = self.orphans[o];
-            let q = self.p[i as usize];
-            for k in 0..self.new_faces.len() {
-                let nf = self.new_faces[k];
-                let face = &self.faces[nf as usize];
-                let d = dot(face.n, q) - face.off;
-                if d > eps {
-                    self.push_outside(nf, i, d);
-                    break;
+        // remove the visible faces; their outside points (the orphans, in list order) go to the
+        // first new face they are outside of, or are dropped as inside
+        for v in 0..self.visible.len() {
+            let face = &mut self.faces[self.visible[v] as usize];
+            face.alive = false;
+            let mut i = face.head;
+            face.head = NONE;
+            while i != NONE {
+                let after = self.next[i as usize];
+                if i != eye {
+                    let q = self.p[i as usize];
+                    for nf in new_faces.clone() {
+                        let face = &self.faces[nf as usize];
+                        let d = dot(face.n, q) - face.off;
+                        if d > eps {
+                            self.push_outside(nf, i, d);
+                            break;
+                        }
+                    }
                 }
+                i = after;
             }
         }
         Ok(())
@@ -714,21 +745,23 @@ impl HullScratch {
             let mut best = seed;
             while let Some(f) = self.stack.pop() {
                 self.members.push(f);
-                let face = self.faces[f as usize];
+                let face = &self.faces[f as usize];
+                let (fv, fadj, fadj_e, fn_, foff) =
+                    (face.v, face.adj, face.adj_e, face.n, face.off);
                 if face.area2 > self.faces[best as usize].area2 {
                     best = f;
                 }
                 for k in 0..3 {
-                    let g = face.adj[k];
+                    let g = fadj[k];
                     if self.group[g as usize] != NONE {
                         continue;
                     }
                     let gf = &self.faces[g as usize];
                     // far vertices: of f opposite edge k, of g opposite the shared edge
-                    let vf = face.v[(k + 2) % 3];
-                    let vg = gf.v[(face.adj_e[k] as usize + 2) % 3];
-                    let on = dot(gf.n, face.n) > 0.0
-                        && (dot(face.n, self.p[vg as usize]) - face.off).abs() <= ctol
+                    let vf = fv[(k + 2) % 3];
+                    let vg = gf.v[(fadj_e[k] as usize + 2) % 3];
+                    let on = dot(gf.n, fn_) > 0.0
+                        && (dot(fn_, self.p[vg as usize]) - foff).abs() <= ctol
                         && (dot(gf.n, self.p[vf as usize]) - gf.off).abs() <= ctol;
                     if on {
                         self.group[g as usize] = gid;
@@ -759,13 +792,6 @@ impl HullScratch {
         }
         self.cyc_start.push(self.cyc.len() as u32);
         self.drop_edge_points(ctol)?;
-        for w in self.cyc_start.windows(2) {
-            let c = &self.cyc[w[0] as usize..w[1] as usize];
-            for k in 1..c.len().saturating_sub(1) {
-                self.tris
-                    .push([c[0] as usize, c[k] as usize, c[k + 1] as usize]);
-            }
-        }
         Ok(())
     }
 
@@ -774,59 +800,65 @@ impl HullScratch {
     /// right of the line through its predecessors); returns `false` (appending nothing)
     /// otherwise. A non-convex polygon would give inverted fan triangles.
     fn push_group_cycle(&mut self, gid: u32, n: P3, ctol: f64) -> bool {
-        self.bedges.clear();
-        for &f in &self.members {
-            let face = &self.faces[f as usize];
-            for k in 0..3 {
-                if self.group[face.adj[k] as usize] != gid {
-                    self.bedges.push((face.v[k], face.v[(k + 1) % 3]));
-                }
-            }
-        }
-        let Some(&(start, mut cur)) = self.bedges.first() else {
-            return false;
-        };
         let begin = self.cyc.len();
-        self.cyc.push(start);
-        while cur != start {
-            let next = self.bedges.iter().find(|e| e.0 == cur).map(|e| e.1);
-            match next {
-                Some(nx) if self.cyc.len() - begin < self.bedges.len() => {
-                    self.cyc.push(cur);
-                    cur = nx;
+        let n_boundary = match self.push_pair_cycle() {
+            Some(len) => len,
+            None => {
+                self.bedges.clear();
+                for &f in &self.members {
+                    let face = &self.faces[f as usize];
+                    for k in 0..3 {
+                        if self.group[face.adj[k] as usize] != gid {
+                            self.bedges.push((face.v[k], face.v[(k + 1) % 3]));
+                        }
+                    }
                 }
-                _ => {
-                    self.cyc.truncate(begin);
+                let Some(&(start, mut cur)) = self.bedges.first() else {
                     return false;
+                };
+                self.cyc.push(start);
+                while cur != start {
+                    let next = self.bedges.iter().find(|e| e.0 == cur).map(|e| e.1);
+                    match next {
+                        Some(nx) if self.cyc.len() - begin < self.bedges.len() => {
+                            self.cyc.push(cur);
+                            cur = nx;
+                        }
+                        _ => {
+                            self.cyc.truncate(begin);
+                            return false;
+                        }
+                    }
                 }
+                self.bedges.len()
             }
-        }
+        };
         // one loop through every boundary edge, no vertex twice
         self.vstamp = self.vstamp.wrapping_add(1);
         if self.vstamp == 0 {
             self.vmark.iter_mut().for_each(|m| *m = 0);
             self.vstamp = 1;
         }
-        let mut ok = self.cyc.len() - begin == self.bedges.len();
+        let mut ok = self.cyc.len() - begin == n_boundary;
         for &v in &self.cyc[begin..] {
             let m = &mut self.vmark[v as usize];
             ok &= *m != self.vstamp;
             *m = self.vstamp;
         }
         let c = &self.cyc[begin..];
-        let m = c.len();
-        for k in 0..m {
-            if !ok {
-                break;
+        if ok && c.len() >= 3 {
+            // consecutive triples (u, v, w) around the cycle, without index arithmetic
+            let m = c.len();
+            let (mut u, mut v) = (self.p[c[m - 2] as usize], self.p[c[m - 1] as usize]);
+            for &wi in c {
+                let w = self.p[wi as usize];
+                let e = sub(v, u);
+                // signed distance of w left of the line u → v, in the facet's plane
+                let left = dot(cross(e, sub(w, v)), n);
+                // (the square root only when the turn is not already to the left)
+                ok &= left >= 0.0 || left >= -ctol * norm2(e).sqrt();
+                (u, v) = (v, w);
             }
-            let (u, v, w) = (
-                self.p[c[k] as usize],
-                self.p[c[(k + 1) % m] as usize],
-                self.p[c[(k + 2) % m] as usize],
-            );
-            let e = sub(v, u);
-            // signed distance of w left of the line u → v, in the facet's plane
-            ok = dot(cross(e, sub(w, v)), n) >= -ctol * norm2(e).sqrt();
         }
         if ok {
             self.cyc_start.push(begin as u32);
@@ -834,6 +866,35 @@ impl HullScratch {
             self.cyc.truncate(begin);
         }
         ok
+    }
+
+    /// The boundary of a group of two triangles that share exactly one edge (a parallelogram
+    /// facet of a zonotope, the usual case), pushed onto the facet polygons without collecting
+    /// and chaining its edges: the seed's vertices from its first boundary edge on, with the
+    /// other triangle's far vertex after the shared edge's tail, which is the cycle the general
+    /// chaining in [`Self::push_group_cycle`] produces. Returns its length (4), or `None` for
+    /// any other group.
+    fn push_pair_cycle(&mut self) -> Option<usize> {
+        let &[f, g] = &self.members[..] else {
+            return None;
+        };
+        let (ff, gf) = (&self.faces[f as usize], &self.faces[g as usize]);
+        let shared = |face: &Face, other: u32| face.adj.iter().filter(|&&a| a == other).count();
+        if shared(ff, g) != 1 || shared(gf, f) != 1 {
+            return None;
+        }
+        let ks = ff.adj.iter().position(|&a| a == g)?;
+        let far = gf.v[(ff.adj_e[ks] as usize + 2) % 3];
+        let first = if ks == 0 { 1 } else { 0 };
+        let v = ff.v;
+        for j in 0..3 {
+            let k = (first + j) % 3;
+            self.cyc.push(v[k]);
+            if k == ks {
+                self.cyc.push(far);
+            }
+        }
+        Some(4)
     }
 
     /// Removes, from both of its facets, every polygon vertex that is on exactly two facets and
@@ -916,8 +977,21 @@ impl HullScratch {
 
     /// Fan triangulation of the facets of the last solid hull (indices into the input points,
     /// counter-clockwise seen from outside; empty unless the last result was [`Shape::Solid`]).
-    pub(crate) fn triangles(&self) -> &[[usize; 3]] {
-        if self.solid { &self.tris } else { &[] }
+    /// Built on first request (only the fallback builders need it).
+    pub(crate) fn triangles(&mut self) -> &[[usize; 3]] {
+        if !self.solid {
+            return &[];
+        }
+        if self.tris.is_empty() {
+            for w in self.cyc_start.windows(2) {
+                let c = &self.cyc[w[0] as usize..w[1] as usize];
+                for k in 1..c.len().saturating_sub(1) {
+                    self.tris
+                        .push([c[0] as usize, c[k] as usize, c[k + 1] as usize]);
+                }
+            }
+        }
+        &self.tris
     }
 
     /// Scale of the last input (largest coordinate magnitude, at least the spread).
@@ -927,7 +1001,9 @@ impl HullScratch {
     }
 
     /// Number of (input point, plane) pairs of the last input with `n·x − b > tol`, over the
-    /// given planes (unit normal, offset): the validation sweep, vectorisable (no early exit).
+    /// given planes (unit normal, offset): the validation sweep over the points' structure of
+    /// arrays, no early exit, so it vectorises (SSE2: two points per instruction; blocking
+    /// several planes per point measured no faster, the sweep is bound by the arithmetic).
     pub(crate) fn count_violations<I>(&self, planes: I, tol: f64) -> usize
     where
         I: IntoIterator<Item = (Vector3<f64>, f64)>,
@@ -946,38 +1022,58 @@ impl HullScratch {
         count
     }
 
-    /// Whether the facets of a solid form a consistently oriented closed surface: every facet
-    /// polygon has positive area about its outward normal (counter-clockwise seen from outside)
-    /// and every directed edge `a → b` occurs exactly once, its reverse `b → a` also once. The
-    /// undirected manifold test of the mesh builders accepts a triangle whose orientation was
-    /// flipped to face outward (a fold); its area would be counted with the wrong sign.
-    pub(crate) fn oriented_surface(&mut self, p: &Polytope) -> bool {
-        let v = p.vertices();
-        self.edge_keys.clear();
-        for f in p.facets() {
-            let c = &f.vertices;
-            let Some(&first) = c.first() else {
-                return false;
-            };
-            let o = v[first];
-            let mut twice_area = 0.0;
-            for k in 1..c.len().saturating_sub(1) {
-                twice_area += (v[c[k]] - o).cross(&(v[c[k + 1]] - o)).dot(&f.normal);
-            }
-            if twice_area.is_nan() || twice_area <= 0.0 {
-                return false;
-            }
-            for k in 0..c.len() {
-                let (a, b) = (c[k] as u64, c[(k + 1) % c.len()] as u64);
-                self.edge_keys.push((a << 32) | b);
-            }
+    /// The [`Polytope`] of the last solid hull, built directly from the merged facets: the
+    /// hull's vertices (the input points on some facet polygon, in order of first appearance),
+    /// each facet with its plane (input coordinates) and its counter-clockwise polygon, no
+    /// re-triangulation or re-merging. The boundary is checked as for every in-house result
+    /// ([`Polytope::check_oriented_boundary`]: facet vertices on their planes, positive
+    /// counter-clockwise area, every directed edge once and its reverse once, V − E + F = 2);
+    /// the caller still checks every input point against every facet.
+    ///
+    /// # Errors
+    /// [`PolytopeError::Inconsistent`] if the last result was not solid or the check fails.
+    pub(crate) fn polytope(&mut self, scale: f64) -> Result<Polytope, PolytopeError> {
+        let n_facets = self.facet_count();
+        if n_facets == 0 {
+            return Err(PolytopeError::Inconsistent {
+                max_violation: 0.0,
+                tolerance: 0.0,
+                euler: 0,
+            });
         }
-        self.edge_keys.sort_unstable();
-        let keys = &self.edge_keys;
-        keys.windows(2).all(|w| w[0] != w[1])
-            && keys
-                .iter()
-                .all(|&e| keys.binary_search(&e.rotate_right(32)).is_ok())
+        self.vmap.clear();
+        self.vmap.resize(self.p.len(), NONE);
+        let mut vertices: Vec<Vector3<f64>> = Vec::with_capacity(self.p.len());
+        let mut facets = Vec::with_capacity(n_facets);
+        for k in 0..n_facets {
+            let (n, off) = self.planes[k];
+            let cyc = &self.cyc[self.cyc_start[k] as usize..self.cyc_start[k + 1] as usize];
+            let mut poly = Vec::with_capacity(cyc.len());
+            for &v in cyc {
+                let m = &mut self.vmap[v as usize];
+                if *m == NONE {
+                    *m = vertices.len() as u32;
+                    let i = v as usize;
+                    vertices.push(Vector3::new(self.xs[i], self.ys[i], self.zs[i]));
+                }
+                poly.push(*m as usize);
+            }
+            facets.push(Facet {
+                normal: Vector3::new(n[0], n[1], n[2]),
+                offset: off + dot(n, self.centre),
+                vertices: poly,
+                sliver: false,
+            });
+        }
+        Polytope::from_oriented_facets(vertices, facets, scale, &mut self.boundary)
+    }
+
+    /// Whether a polytope built by another builder from the last hull passes the boundary
+    /// check of the in-house results ([`Polytope::check_oriented_boundary`]; the mesh builders
+    /// turn every triangle outward, which would hide a fold and count its area with the wrong
+    /// sign).
+    pub(crate) fn oriented_surface(&mut self, p: &Polytope) -> bool {
+        p.check_oriented_boundary(&mut self.boundary).is_ok()
     }
 
     /// Largest `n·x − b` over the last input's points and the given planes (0 if none).
@@ -1321,6 +1417,10 @@ mod tests {
         let mut s = HullScratch::new();
         assert_eq!(s.compute(&pts), Ok(Shape::Solid));
         let planes = [(Vector3::x(), 1.0), (Vector3::x(), 0.5)];
+        let many: Vec<(Vector3<f64>, f64)> =
+            (0..9).map(|k| (Vector3::y(), k as f64 / 8.0)).collect();
+        // y = 1 is outside y ≤ k/8 for k < 8, y = 0 never: 4 corners × 8 planes
+        assert_eq!(s.count_violations(many, 1e-12), 32);
         assert_eq!(s.count_violations(planes, 1e-12), 4);
         assert!((s.worst_violation(planes) - 0.5).abs() < 1e-15);
         assert_eq!(s.scale(), 1.0);
