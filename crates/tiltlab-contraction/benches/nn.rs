@@ -43,10 +43,12 @@
 //!
 //! # Controller network (`potential_step/3x256`)
 //!
-//! Same MLP shape 3→256→256→256→1 (tanh), input x/10, 3 tangents along e₁, e₂, e₃ (the
-//! Jacobian ∂u/∂x), target gᵀP(x) of the analytic Lorenz metric, loss
-//! MSE(∂u/∂x, gᵀP) = mean over the 3B entries, full reverse pass, one AdamW step (lr 1e-3,
-//! weight decay 0.01).
+//! Same MLP shape 3→256→256→256→1 (tanh), input x/10, the Jacobian ∂u/∂x, target gᵀP(x)
+//! of the analytic Lorenz metric, loss MSE(∂u/∂x, gᵀP) = mean over the 3B entries, its full
+//! gradient, one AdamW step (lr 1e-3, weight decay 0.01). The Jacobian of the scalar u comes
+//! from one reverse stream (`Mlp::input_jacobian`) and the gradient from differentiating that
+//! sweep (forward-over-reverse), about half the products of three forward tangents
+//! (torch.func.jacrev inside the loss, or jax.jacfwd: same function).
 //!
 //! `metric_step/4x1024` is the thesis's size (§5.4.5: 4 hidden layers of 1024).
 

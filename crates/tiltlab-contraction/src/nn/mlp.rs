@@ -36,6 +36,14 @@
 //! again). [`Tape::select`] restricts a tape to a few samples, so a loss that only reaches a
 //! handful of samples (the batch-max metric loss) back-propagates through those alone.
 //!
+//! # Input Jacobians by reverse mode
+//!
+//! For losses on ∂o/∂x of a network with few outputs (the controller loss (5.54) of a scalar
+//! potential), [`Mlp::input_jacobian`] runs one backward stream per output instead of one tangent
+//! per input, and [`Mlp::input_jacobian_backward`] differentiates that backward sweep
+//! (forward-over-reverse by hand): about half the matrix products of the tangent route for
+//! d_out = 1 and three inputs.
+//!
 //! # Determinism
 //!
 //! Element-wise passes are split over rayon in fixed column chunks and the matrix products
@@ -602,6 +610,268 @@ impl Mlp {
             .map(|k| o.column(k + 1).iter().copied().collect())
             .collect();
         Ok((primal, tangents))
+    }
+    /// Input Jacobians of a batch by **reverse mode**: one backward stream per output instead of
+    /// one forward tangent per input (cheaper when d_out < the number of differentiated inputs,
+    /// e.g. a scalar potential of a 3-state system). With a_{L} = s_out ⊙ e_m (stream m),
+    ///
+    /// ```text
+    /// z̄_l = a_{l+1} ⊙ σ_l'(z_l),    a_l = W_lᵀ z̄_l,    ∂o_m/∂x = a_0 ⊘ s,
+    /// ```
+    ///
+    /// `inputs` is d_in × B (raw inputs); the tape's [`JacobianTape::jacobian`] is
+    /// d_in × d_out·B (column m·B + s: the gradient of output m at sample s). The output layer's
+    /// primal is not computed (the Jacobian does not need it).
+    ///
+    /// # Errors
+    /// [`ContractionError::Dimension`] for a wrong input row count or an empty batch.
+    pub fn input_jacobian(&self, inputs: &DMatrix<f64>) -> Result<JacobianTape, ContractionError> {
+        let d_in = self.sizes[0];
+        if inputs.nrows() != d_in {
+            return Err(dim_err("MLP input rows", d_in, inputs.nrows()));
+        }
+        let batch = inputs.ncols();
+        if batch == 0 {
+            return Err(dim_err("MLP batch", 1, 0));
+        }
+        let n_l = self.layers();
+        let m_out = self.output_dim();
+        let mut h0 = inputs.clone();
+        for col in h0.as_mut_slice().chunks_mut(d_in) {
+            for ((v, off), s) in col
+                .iter_mut()
+                .zip(&self.input_offset)
+                .zip(&self.input_scale)
+            {
+                *v = (*v - off) / s;
+            }
+        }
+        // Primal activations h_1 … h_{L−1} (the hidden layers).
+        let mut h = Vec::with_capacity(n_l);
+        h.push(h0);
+        for l in 0..n_l - 1 {
+            let out = self.sizes[l + 1];
+            let bias = self.bias(l);
+            let mut z = DMatrix::<f64>::zeros(out, batch);
+            z.gemm(1.0, &self.weight(l), &h[l], 0.0);
+            let tanh = self.activations[l] == Activation::Tanh;
+            z.as_mut_slice()
+                .par_chunks_mut(out * COLUMN_CHUNK)
+                .for_each(|chunk| {
+                    for col in chunk.chunks_mut(out) {
+                        for (v, b) in col.iter_mut().zip(bias) {
+                            *v = if tanh { (*v + b).tanh() } else { *v + b };
+                        }
+                    }
+                });
+            h.push(z);
+        }
+        // Backward streams a_l (d_l × d_out·B), from a_L = s_out ⊙ e_m.
+        let cols = m_out * batch;
+        let mut a_top = DMatrix::<f64>::zeros(m_out, cols);
+        for m in 0..m_out {
+            for s_i in 0..batch {
+                a_top[(m, m * batch + s_i)] = self.output_scale[m];
+            }
+        }
+        let mut zbar: Vec<DMatrix<f64>> = vec![DMatrix::zeros(0, 0); n_l];
+        let mut a: Vec<DMatrix<f64>> = vec![DMatrix::zeros(0, 0); n_l + 1];
+        a[n_l] = a_top;
+        for l in (0..n_l).rev() {
+            let (inp, out) = (self.sizes[l], self.sizes[l + 1]);
+            let mut zb = a[l + 1].clone();
+            if l + 1 < n_l && self.activations[l] == Activation::Tanh {
+                let hp = h[l + 1].as_slice();
+                zb.as_mut_slice()
+                    .par_chunks_mut(out * COLUMN_CHUNK)
+                    .enumerate()
+                    .for_each(|(ci, chunk)| {
+                        let start = (ci * out * COLUMN_CHUNK) % (out * batch);
+                        for (e, v) in chunk.iter_mut().enumerate() {
+                            let av = hp[(start + e) % (out * batch)];
+                            *v *= 1.0 - av * av;
+                        }
+                    });
+            }
+            let mut below = DMatrix::<f64>::zeros(inp, cols);
+            below.gemm(1.0, &self.weight(l).transpose(), &zb, 0.0);
+            zbar[l] = zb;
+            a[l] = below;
+        }
+        let mut jac = a[0].clone();
+        for col in jac.as_mut_slice().chunks_mut(d_in) {
+            for (v, s) in col.iter_mut().zip(&self.input_scale) {
+                *v /= s;
+            }
+        }
+        Ok(JacobianTape {
+            batch,
+            h,
+            zbar,
+            a,
+            jac,
+        })
+    }
+
+    /// Reverse pass of [`Mlp::input_jacobian`]: adds to `grad` (length [`Mlp::num_params`])
+    /// the gradient of ⟨`jac_cotangent`, J⟩ with respect to the parameters, J̄ in the tape's
+    /// layout (d_in × d_out·B). The adjoint of the backward sweep runs from the input upwards,
+    ///
+    /// ```text
+    /// ā_0 = J̄ ⊘ s;   W̄_l += z̄_l ā_lᵀ,   z̿_l = W_l ā_l,   ā_{l+1} = z̿_l ⊙ σ_l',
+    /// h̄_{l+1} += Σ_m z̿_l ⊙ a_{l+1} ⊙ (−2 h_{l+1})        (tanh: σ' = 1 − h²),
+    /// ```
+    ///
+    /// then the ordinary reverse pass of the primal from the h̄: z̄ = h̄_{l+1} ⊙ σ_l',
+    /// W̄_l += z̄ h_lᵀ, b̄_l += Σ_batch z̄, h̄_l += W_lᵀ z̄. The output bias gets no gradient
+    /// (J does not depend on it).
+    ///
+    /// # Errors
+    /// [`ContractionError::Dimension`] if the cotangent, the tape or `grad` do not match.
+    pub fn input_jacobian_backward(
+        &self,
+        tape: &JacobianTape,
+        jac_cotangent: &DMatrix<f64>,
+        grad: &mut [f64],
+    ) -> Result<(), ContractionError> {
+        let n_l = self.layers();
+        let d_in = self.sizes[0];
+        let b = tape.batch;
+        let m_out = self.output_dim();
+        let cols = m_out * b;
+        if tape.a.len() != n_l + 1 || tape.h.len() != n_l || tape.h[0].nrows() != d_in {
+            return Err(dim_err("Jacobian tape layers", n_l + 1, tape.a.len()));
+        }
+        if jac_cotangent.nrows() != d_in || jac_cotangent.ncols() != cols {
+            return Err(dim_err(
+                "Jacobian cotangent columns",
+                cols,
+                jac_cotangent.ncols(),
+            ));
+        }
+        if grad.len() != self.num_params() {
+            return Err(dim_err("gradient length", self.num_params(), grad.len()));
+        }
+        let mut abar = jac_cotangent.clone();
+        for col in abar.as_mut_slice().chunks_mut(d_in) {
+            for (v, s) in col.iter_mut().zip(&self.input_scale) {
+                *v /= s;
+            }
+        }
+        let mut hbar: Vec<DMatrix<f64>> =
+            (0..n_l).map(|l| DMatrix::zeros(self.sizes[l], b)).collect();
+        for l in 0..n_l {
+            let (inp, out) = (self.sizes[l], self.sizes[l + 1]);
+            let woff = self.offsets[l];
+            // a_l = W_lᵀ z̄_l: W̄_l += z̄_l ā_lᵀ.
+            accumulate_product_abt(
+                &mut grad[woff..woff + out * inp],
+                out,
+                inp,
+                &tape.zbar[l],
+                &abar,
+            );
+            if l + 1 == n_l || self.activations[l] != Activation::Tanh {
+                break;
+            }
+            let mut zbb = DMatrix::<f64>::zeros(out, cols);
+            zbb.gemm(1.0, &self.weight(l), &abar, 0.0);
+            let hp = tape.h[l + 1].as_slice();
+            let al = tape.a[l + 1].as_slice();
+            let hb = hbar[l + 1].as_mut_slice();
+            for (ci, chunk) in zbb.as_slice().chunks(out * b).enumerate() {
+                let ak = &al[ci * out * b..(ci + 1) * out * b];
+                hb.par_chunks_mut(out * COLUMN_CHUNK)
+                    .enumerate()
+                    .for_each(|(cj, hc)| {
+                        let start = cj * out * COLUMN_CHUNK;
+                        for (e, hv) in hc.iter_mut().enumerate() {
+                            let i = start + e;
+                            *hv += chunk[i] * ak[i] * (-2.0 * hp[i]);
+                        }
+                    });
+            }
+            // ā_{l+1} = z̿_l ⊙ (1 − h²).
+            zbb.as_mut_slice()
+                .par_chunks_mut(out * COLUMN_CHUNK)
+                .enumerate()
+                .for_each(|(ci, chunk)| {
+                    let start = (ci * out * COLUMN_CHUNK) % (out * b);
+                    for (e, v) in chunk.iter_mut().enumerate() {
+                        let av = hp[(start + e) % (out * b)];
+                        *v *= 1.0 - av * av;
+                    }
+                });
+            abar = zbb;
+        }
+        // Primal reverse through the hidden layers.
+        for l in (0..n_l - 1).rev() {
+            let (inp, out) = (self.sizes[l], self.sizes[l + 1]);
+            let mut zp = std::mem::replace(&mut hbar[l + 1], DMatrix::zeros(0, 0));
+            if self.activations[l] == Activation::Tanh {
+                let hp = tape.h[l + 1].as_slice();
+                zp.as_mut_slice()
+                    .par_chunks_mut(out * COLUMN_CHUNK)
+                    .zip(hp.par_chunks(out * COLUMN_CHUNK))
+                    .for_each(|(zc, hc)| {
+                        for (zv, av) in zc.iter_mut().zip(hc) {
+                            *zv *= 1.0 - av * av;
+                        }
+                    });
+            }
+            let woff = self.offsets[l];
+            accumulate_product_abt(&mut grad[woff..woff + out * inp], out, inp, &zp, &tape.h[l]);
+            let gb = &mut grad[woff + out * inp..woff + out * inp + out];
+            for col in zp.as_slice().chunks(out) {
+                for (acc, v) in gb.iter_mut().zip(col) {
+                    *acc += v;
+                }
+            }
+            if l > 0 {
+                let mut below = DMatrix::<f64>::zeros(inp, b);
+                below.gemm(1.0, &self.weight(l).transpose(), &zp, 0.0);
+                hbar[l] += below;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The values of [`Mlp::input_jacobian`] that its reverse pass needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JacobianTape {
+    batch: usize,
+    /// h_0 (normalised input) … h_{L−1}, d_l × B.
+    h: Vec<DMatrix<f64>>,
+    /// z̄_l, d_{l+1} × d_out·B.
+    zbar: Vec<DMatrix<f64>>,
+    /// a_l, d_l × d_out·B.
+    a: Vec<DMatrix<f64>>,
+    jac: DMatrix<f64>,
+}
+
+impl JacobianTape {
+    /// B.
+    pub fn batch(&self) -> usize {
+        self.batch
+    }
+
+    /// ∂o/∂x, d_in × d_out·B (column m·B + s: gradient of output m at sample s).
+    pub fn jacobian(&self) -> &DMatrix<f64> {
+        &self.jac
+    }
+}
+
+/// C (m×n, column-major) += A Bᵀ for A (m×k) and B (n×k) column-major matrices (k ≥ 1),
+/// through `gemm` when every size exceeds 5, else by rank-one updates.
+fn accumulate_product_abt(c: &mut [f64], m: usize, n: usize, a: &DMatrix<f64>, b: &DMatrix<f64>) {
+    let k = a.ncols();
+    if m > 5 && n > 5 && k > 5 {
+        let bt = StridedView::from_slice_with_strides(b.as_slice(), k, n, n, 1);
+        let av = StridedView::from_slice_with_strides(a.as_slice(), m, k, 1, m);
+        matmul(&av, &bt, c, true);
+    } else {
+        accumulate_abt(c, m, n, a.as_slice(), b.as_slice(), k);
     }
 }
 

@@ -310,7 +310,9 @@ impl<const P: usize, const N: usize, const M: usize> PotentialSample<P, N, M> {
 }
 
 /// The controller loss (5.54) on one batch and, if `gradient` is given, its gradient with
-/// respect to the MLP parameters (overwritten; [`Mlp::params`] layout).
+/// respect to the MLP parameters (overwritten; [`Mlp::params`] layout). With fewer outputs than
+/// inputs (M < IN) the Jacobian comes from M reverse streams ([`Mlp::input_jacobian`]), else
+/// from IN forward tangents ([`Mlp::forward`]); both routes are the same function (unit test).
 ///
 /// # Errors
 /// [`ContractionError::Dimension`] for an empty batch or a network that does not fit the
@@ -349,6 +351,20 @@ pub fn potential_loss<const IN: usize, const N: usize, const M: usize>(
             got: 0,
         });
     }
+    if M < IN {
+        loss_reverse(network, samples, gradient)
+    } else {
+        loss_tangent(network, samples, gradient)
+    }
+}
+
+/// (5.54) through IN forward tangents ([`crate::nn::Mlp::forward`]): cheaper when IN ≤ M.
+fn loss_tangent<const IN: usize, const N: usize, const M: usize>(
+    network: &PotentialNetwork,
+    samples: &[PotentialSample<IN, N, M>],
+    gradient: Option<&mut Vec<f64>>,
+) -> Result<f64, ContractionError> {
+    let b = samples.len();
     let r = network.reference_inputs;
     let d = IN + r;
     let mut stacked = DMatrix::<f64>::zeros(d, (1 + IN) * b);
@@ -386,4 +402,118 @@ pub fn potential_loss<const IN: usize, const N: usize, const M: usize>(
         network.mlp.backward(&tape, &cot, grad)?;
     }
     Ok(sum * scale)
+}
+
+/// (5.54) through M reverse streams ([`crate::nn::Mlp::input_jacobian`]): cheaper when
+/// M < IN (a scalar potential of a 3-state system: one backward stream instead of three
+/// tangents, about half the matrix products).
+fn loss_reverse<const IN: usize, const N: usize, const M: usize>(
+    network: &PotentialNetwork,
+    samples: &[PotentialSample<IN, N, M>],
+    gradient: Option<&mut Vec<f64>>,
+) -> Result<f64, ContractionError> {
+    let b = samples.len();
+    let r = network.reference_inputs;
+    let d = IN + r;
+    let mut inputs = DMatrix::<f64>::zeros(d, b);
+    for (i, smp) in samples.iter().enumerate() {
+        let mut col = inputs.column_mut(i);
+        col.rows_mut(0, IN).copy_from(&smp.input);
+        if r > 0 {
+            col.rows_mut(IN, M).copy_from(&smp.psi);
+        }
+    }
+    let tape = network.mlp.input_jacobian(&inputs)?;
+    let jac = tape.jacobian();
+    let scale = 1.0 / (b * M * N) as f64;
+    let mut sum = 0.0;
+    let mut cot = gradient.as_ref().map(|_| DMatrix::<f64>::zeros(d, M * b));
+    for (i, smp) in samples.iter().enumerate() {
+        let ju = SMatrix::<f64, M, IN>::from_fn(|row, k| jac[(k, row * b + i)]);
+        let res = ju * smp.dh - smp.target;
+        sum += res.norm_squared();
+        if let Some(cot) = cot.as_mut() {
+            let jbar = res * smp.dh.transpose() * (2.0 * scale);
+            for row in 0..M {
+                for k in 0..IN {
+                    cot[(k, row * b + i)] = jbar[(row, k)];
+                }
+            }
+        }
+    }
+    if let (Some(grad), Some(cot)) = (gradient, cot) {
+        grad.clear();
+        grad.resize(network.mlp.num_params(), 0.0);
+        network.mlp.input_jacobian_backward(&tape, &cot, grad)?;
+    }
+    Ok(sum * scale)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A random network with normalisation and output scale, and random samples.
+    fn case<const IN: usize, const N: usize, const M: usize>(
+        r: usize,
+        seed: u64,
+    ) -> (PotentialNetwork, Vec<PotentialSample<IN, N, M>>) {
+        let mut rng = Stream::new(seed, 0, crate::nn::POTENTIAL_INIT);
+        let mut net = PotentialNetwork::new(PotentialInput::State, IN, M, r, &[7, 9, 5], &mut rng)
+            .expect("network");
+        let d = IN + r;
+        net.mlp_mut()
+            .set_input_normalisation(
+                (0..d).map(|k| 0.3 * k as f64 - 0.2).collect(),
+                (0..d).map(|k| 1.5 + 0.5 * k as f64).collect(),
+            )
+            .expect("normalisation");
+        net.mlp_mut()
+            .set_output_scale((0..M).map(|m| 0.7 + 0.4 * m as f64).collect())
+            .expect("scale");
+        let samples = (0..23)
+            .map(|_| PotentialSample {
+                input: SVector::<f64, IN>::from_fn(|_, _| 2.0 * rng.normal()),
+                psi: SVector::<f64, M>::from_fn(|_, _| rng.normal()),
+                dh: SMatrix::<f64, IN, N>::from_fn(|_, _| rng.normal()),
+                target: SMatrix::<f64, M, N>::from_fn(|_, _| rng.normal()),
+            })
+            .collect();
+        (net, samples)
+    }
+
+    fn compare<const IN: usize, const N: usize, const M: usize>(r: usize, seed: u64) {
+        let (net, samples) = case::<IN, N, M>(r, seed);
+        let (mut ga, mut gb) = (Vec::new(), Vec::new());
+        let la = loss_tangent(&net, &samples, Some(&mut ga)).expect("tangent route");
+        let lb = loss_reverse(&net, &samples, Some(&mut gb)).expect("reverse route");
+        assert!(
+            (la - lb).abs() <= 1e-13 * la.abs().max(1e-300),
+            "{la} vs {lb}"
+        );
+        let scale = ga.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = ga
+            .iter()
+            .zip(&gb)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            worst <= 1e-12 * scale,
+            "IN {IN} M {M} r {r}: gradient routes differ by {worst:e} (scale {scale:e})"
+        );
+        assert_eq!(
+            la.to_bits(),
+            loss_reverse(&net, &samples, None).expect("loss").to_bits()
+        );
+    }
+
+    /// The reverse (one backward stream per output) and the tangent (one JVP per input) routes
+    /// of (5.54) are the same function with the same gradient.
+    #[test]
+    fn reverse_and_tangent_routes_agree() {
+        compare::<3, 3, 1>(0, 1);
+        compare::<3, 3, 1>(1, 2);
+        compare::<3, 4, 2>(2, 3);
+        compare::<1, 3, 1>(1, 4);
+        compare::<4, 4, 1>(1, 5);
+    }
 }
