@@ -1110,10 +1110,29 @@ impl LorenzExperiment {
         run: usize,
         sigma: f64,
     ) -> Result<ClosedLoopRun<3, 1, 1>, ContractionError> {
+        self.run_adaptive_one_with(&self.metric, self.metric, self.kappa, run, sigma)
+    }
+
+    /// [`LorenzExperiment::run_adaptive_one`] with any metric, potential and gain.
+    ///
+    /// # Errors
+    /// As [`LorenzExperiment::run_adaptive_with`].
+    pub fn run_adaptive_one_with<Mt, U>(
+        &self,
+        metric: &Mt,
+        potential: U,
+        kappa: f64,
+        run: usize,
+        sigma: f64,
+    ) -> Result<ClosedLoopRun<3, 1, 1>, ContractionError>
+    where
+        Mt: Metric<3> + ?Sized,
+        U: FeedbackPotential<3, 1>,
+    {
         self.run_adaptive_with::<_, _, 1, 7>(
-            &self.metric,
-            self.metric,
-            self.kappa,
+            metric,
+            potential,
+            kappa,
             LorenzRegressor::one_parameter(),
             THETA_TRUE_ONE,
             run,
@@ -1131,10 +1150,29 @@ impl LorenzExperiment {
         run: usize,
         sigma: f64,
     ) -> Result<ClosedLoopRun<3, 1, 2>, ContractionError> {
+        self.run_adaptive_two_with(&self.metric, self.metric, self.kappa, run, sigma)
+    }
+
+    /// [`LorenzExperiment::run_adaptive_two`] with any metric, potential and gain.
+    ///
+    /// # Errors
+    /// As [`LorenzExperiment::run_adaptive_with`].
+    pub fn run_adaptive_two_with<Mt, U>(
+        &self,
+        metric: &Mt,
+        potential: U,
+        kappa: f64,
+        run: usize,
+        sigma: f64,
+    ) -> Result<ClosedLoopRun<3, 1, 2>, ContractionError>
+    where
+        Mt: Metric<3> + ?Sized,
+        U: FeedbackPotential<3, 1>,
+    {
         self.run_adaptive_with::<_, _, 2, 8>(
-            &self.metric,
-            self.metric,
-            self.kappa,
+            metric,
+            potential,
+            kappa,
             LorenzRegressor::two_parameters(),
             THETA_TRUE_TWO,
             run,

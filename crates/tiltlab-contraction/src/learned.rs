@@ -35,7 +35,7 @@ use crate::certificate::{
     theorem_5_4_2,
 };
 use crate::controllers::{ClosedLoopRun, LorenzExperiment};
-use crate::lorenz::{LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin};
+use crate::lorenz::psi_sin;
 use crate::nn::{
     FormatError, MetricNetwork, MetricTrainingConfig, NeuralMetric, NeuralPotential,
     PotentialNetwork, PotentialTrainingConfig, SampleConfig, StateDistribution,
@@ -253,43 +253,27 @@ impl LearnedLorenz {
     /// and κ.
     ///
     /// # Errors
-    /// As [`LorenzExperiment::run_adaptive_with`].
+    /// As [`LorenzExperiment::run_adaptive_one_with`].
     pub fn run_adaptive_one(
         &self,
         ex: &LorenzExperiment,
         run: usize,
         sigma: f64,
     ) -> Result<ClosedLoopRun<3, 1, 1>, ContractionError> {
-        ex.run_adaptive_with::<_, _, 1, 7>(
-            &self.metric,
-            self.feedback.clone(),
-            self.kappa,
-            LorenzRegressor::one_parameter(),
-            THETA_TRUE_ONE,
-            run,
-            sigma,
-        )
+        ex.run_adaptive_one_with(&self.metric, self.feedback.clone(), self.kappa, run, sigma)
     }
 
     /// The two-parameter adaptive run (5.20) (ϑ = (1, 0.5)) with the learned networks.
     ///
     /// # Errors
-    /// As [`LorenzExperiment::run_adaptive_with`].
+    /// As [`LorenzExperiment::run_adaptive_two_with`].
     pub fn run_adaptive_two(
         &self,
         ex: &LorenzExperiment,
         run: usize,
         sigma: f64,
     ) -> Result<ClosedLoopRun<3, 1, 2>, ContractionError> {
-        ex.run_adaptive_with::<_, _, 2, 8>(
-            &self.metric,
-            self.feedback.clone(),
-            self.kappa,
-            LorenzRegressor::two_parameters(),
-            THETA_TRUE_TWO,
-            run,
-            sigma,
-        )
+        ex.run_adaptive_two_with(&self.metric, self.feedback.clone(), self.kappa, run, sigma)
     }
 
     /// The output-feedback run (5.37), y = x₁, with u_f(y) and κ.

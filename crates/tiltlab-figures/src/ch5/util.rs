@@ -612,16 +612,13 @@ pub(crate) fn certificate_json(ex: &LorenzExperiment, c: &Certificate) -> Value 
     })
 }
 
-/// Writes `certificate.json` and `certificate.csv` and records the summary check.
-pub(crate) fn write_certificate(
+/// Writes `certificate.csv`: each check's name, margin, location (x₁, x₂, x₃, t) and verdict.
+fn write_certificate_csv(
     ctx: &Context<'_>,
     out: &mut Output,
-    ex: &LorenzExperiment,
-    c: &Certificate,
+    report: &CertificateReport,
 ) -> Result<(), FigureError> {
-    out.json(&ctx.dir, "certificate.json", &certificate_json(ex, c))?;
-    let rows: Vec<Vec<String>> = c
-        .report
+    let rows: Vec<Vec<String>> = report
         .checks
         .iter()
         .map(|k| {
@@ -637,6 +634,18 @@ pub(crate) fn write_certificate(
         &["check", "margin", "x1", "x2", "x3", "t", "holds"],
         &rows,
     )?;
+    Ok(())
+}
+
+/// Writes `certificate.json` and `certificate.csv` and records the summary check.
+pub(crate) fn write_certificate(
+    ctx: &Context<'_>,
+    out: &mut Output,
+    ex: &LorenzExperiment,
+    c: &Certificate,
+) -> Result<(), FigureError> {
+    out.json(&ctx.dir, "certificate.json", &certificate_json(ex, c))?;
+    write_certificate_csv(ctx, out, &c.report)?;
     // Equality conditions (Killing, integrability) are checked as "residual ≤ tolerance":
     // their margin is tolerance − residual. The inequalities carry their own slack.
     let is_equality = |name: &str| name.contains("tolerance");
@@ -753,22 +762,7 @@ pub(crate) fn write_learned(
                      are checked against tolerance 0 (margin −δ).",
         }),
     )?;
-    let rows: Vec<Vec<String>> = report
-        .checks
-        .iter()
-        .map(|k| {
-            let mut r = vec![k.name.clone(), fmt_f64(k.margin)];
-            r.extend((0..4).map(|i| k.at.get(i).map_or("NaN".into(), |v| fmt_f64(*v))));
-            r.push(k.holds.to_string());
-            r
-        })
-        .collect();
-    out.csv_cells(
-        &ctx.dir,
-        "certificate.csv",
-        &["check", "margin", "x1", "x2", "x3", "t", "holds"],
-        &rows,
-    )?;
+    write_certificate_csv(ctx, out, &report)?;
     let analytic_margins = margins(&analytic.report);
     let side: Vec<Vec<String>> = report
         .checks
