@@ -1568,10 +1568,9 @@ proptest! {
         prop_never_panics(&x, Mode::SkipKnownBugs)?;
     }
 
-    /// 9, strict. FAILS: `analyze`/`evaluate` panic ("Cannot compute the SVD of an empty
-    /// matrix") when every rotor is stopped (ū = 0 is valid input).
+    /// 9, strict: platforms with every rotor stopped are not skipped (bug B5 — `analyze`
+    /// panicked on them — is fixed: `regression_all_rotors_stopped_panics`).
     #[test]
-    #[ignore = "fails: analyze panics when all rotors are stopped (bug B5)"]
     fn arbitrary_f64_inputs_never_panic_strict(x in wild()) {
         prop_never_panics(&x, Mode::Strict)?;
     }
