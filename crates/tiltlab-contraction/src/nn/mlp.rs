@@ -424,16 +424,7 @@ impl Mlp {
                     } else {
                         Some(DMatrix::from_column_slice(out, (streams - 1) * batch, tang))
                     };
-                    let prim: &[f64] = prim;
-                    for tk in tang.chunks_mut(out * batch) {
-                        tk.par_chunks_mut(out * COLUMN_CHUNK)
-                            .zip(prim.par_chunks(out * COLUMN_CHUNK))
-                            .for_each(|(t, a)| {
-                                for (tv, av) in t.iter_mut().zip(a) {
-                                    *tv *= 1.0 - av * av;
-                                }
-                            });
-                    }
+                    scale_by_tanh_derivative(tang, prim, out);
                     u.push(pre);
                 }
                 Activation::Linear => {
@@ -525,15 +516,7 @@ impl Mlp {
                             }
                         });
                 }
-                for gk in gt.chunks_mut(out * b) {
-                    gk.par_chunks_mut(out * COLUMN_CHUNK)
-                        .zip(a.par_chunks(out * COLUMN_CHUNK))
-                        .for_each(|(gc, ac)| {
-                            for (gv, av) in gc.iter_mut().zip(ac) {
-                                *gv *= 1.0 - av * av;
-                            }
-                        });
-                }
+                scale_by_tanh_derivative(gt, a, out);
             }
             let woff = self.offsets[l];
             let boff = woff + out * inp;
@@ -681,24 +664,14 @@ impl Mlp {
             let (inp, out) = (self.sizes[l], self.sizes[l + 1]);
             let mut zb = a[l + 1].clone();
             if l + 1 < n_l && self.activations[l] == Activation::Tanh {
-                let hp = h[l + 1].as_slice();
-                zb.as_mut_slice()
-                    .par_chunks_mut(out * COLUMN_CHUNK)
-                    .enumerate()
-                    .for_each(|(ci, chunk)| {
-                        let start = (ci * out * COLUMN_CHUNK) % (out * batch);
-                        for (e, v) in chunk.iter_mut().enumerate() {
-                            let av = hp[(start + e) % (out * batch)];
-                            *v *= 1.0 - av * av;
-                        }
-                    });
+                scale_by_tanh_derivative(zb.as_mut_slice(), h[l + 1].as_slice(), out);
             }
             let mut below = DMatrix::<f64>::zeros(inp, cols);
             below.gemm(1.0, &self.weight(l).transpose(), &zb, 0.0);
             zbar[l] = zb;
             a[l] = below;
         }
-        let mut jac = a[0].clone();
+        let mut jac = std::mem::replace(&mut a[0], DMatrix::zeros(0, 0));
         for col in jac.as_mut_slice().chunks_mut(d_in) {
             for (v, s) in col.iter_mut().zip(&self.input_scale) {
                 *v /= s;
@@ -792,16 +765,7 @@ impl Mlp {
                     });
             }
             // ā_{l+1} = z̿_l ⊙ (1 − h²).
-            zbb.as_mut_slice()
-                .par_chunks_mut(out * COLUMN_CHUNK)
-                .enumerate()
-                .for_each(|(ci, chunk)| {
-                    let start = (ci * out * COLUMN_CHUNK) % (out * b);
-                    for (e, v) in chunk.iter_mut().enumerate() {
-                        let av = hp[(start + e) % (out * b)];
-                        *v *= 1.0 - av * av;
-                    }
-                });
+            scale_by_tanh_derivative(zbb.as_mut_slice(), hp, out);
             abar = zbb;
         }
         // Primal reverse through the hidden layers.
@@ -809,15 +773,7 @@ impl Mlp {
             let (inp, out) = (self.sizes[l], self.sizes[l + 1]);
             let mut zp = std::mem::replace(&mut hbar[l + 1], DMatrix::zeros(0, 0));
             if self.activations[l] == Activation::Tanh {
-                let hp = tape.h[l + 1].as_slice();
-                zp.as_mut_slice()
-                    .par_chunks_mut(out * COLUMN_CHUNK)
-                    .zip(hp.par_chunks(out * COLUMN_CHUNK))
-                    .for_each(|(zc, hc)| {
-                        for (zv, av) in zc.iter_mut().zip(hc) {
-                            *zv *= 1.0 - av * av;
-                        }
-                    });
+                scale_by_tanh_derivative(zp.as_mut_slice(), tape.h[l + 1].as_slice(), out);
             }
             let woff = self.offsets[l];
             accumulate_product_abt(&mut grad[woff..woff + out * inp], out, inp, &zp, &tape.h[l]);
@@ -898,6 +854,24 @@ fn matmul(a: &StridedView<'_>, b: &StridedView<'_>, out: &mut [f64], accumulate:
         } else {
             c.copy_from(&prod);
         }
+    }
+}
+
+/// `streams` ⊙= σ'(h) = 1 − h² for the tanh activations `h` of one layer (`rows` × B,
+/// column-major), broadcast over the stacked stream blocks of `streams` (each shaped as `h`):
+/// the tangent and cotangent factor of every tanh layer, in fixed column chunks over rayon
+/// (element-wise, so the split does not change the result).
+fn scale_by_tanh_derivative(streams: &mut [f64], h: &[f64], rows: usize) {
+    let chunk = (rows * COLUMN_CHUNK).max(1);
+    for block in streams.chunks_mut(h.len().max(1)) {
+        block
+            .par_chunks_mut(chunk)
+            .zip(h.par_chunks(chunk))
+            .for_each(|(bc, hc)| {
+                for (v, a) in bc.iter_mut().zip(hc) {
+                    *v *= 1.0 - a * a;
+                }
+            });
     }
 }
 
