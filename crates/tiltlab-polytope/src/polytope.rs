@@ -113,12 +113,50 @@ pub struct Facet {
     pub sliver: bool,
 }
 
-/// Smallest eigenvalue of Σ n nᵀ over the unit normals active at a point for it to count as a
-/// vertex (three independent normals), per three active normals (the rounding noise of the sum
-/// grows with its number of terms, ~1e−16 each; redundant supporting planes can put 200 at one
-/// point). A needle of relative width w has vertex eigenvalues ~w², so 1e−14 keeps vertices down
-/// to w ≈ 1e−7 = [`FLAT_RTOL`].
-const VERTEX_RANK_TOL: f64 = 1e-14;
+/// Smallest singular value σ_min(N) of the k × 3 matrix N of the unit normals active at a point
+/// (within `GEOM_RTOL · scale`) for it to count as a vertex, per √(k/3) (redundant supporting
+/// planes — up to 200 at one point — raise σ_min as √k).
+///
+/// Geometry: the active planes pin the point down to `tol / σ_min` along their weakest
+/// direction, so a threshold c · `GEOM_RTOL` accepts points pinned to within scale/c. A solid of
+/// relative thickness w has vertices with σ_min ≈ 0.3–0.6 · w (measured on a pancake: rim
+/// vertices of a hexagonal bipyramid 1.6e−7 · scale thick have σ_min ≈ 9e−8), so c = 10 keeps
+/// every vertex of every solid thicker than [`FLAT_RTOL`] · scale (5 × margin at w = FLAT_RTOL);
+/// a point on an edge (rank-2 active set) has σ_min at the rounding level, ~ε√k. σ_min is
+/// computed from a Givens QR of N (no Gram matrix NᵀN, whose eigenvalues carry an absolute
+/// error ~kε ≈ σ_tol² and would blur the decision).
+///
+/// (Before, the test was λ_min(Σ n nᵀ) > 1e−14, i.e. σ_min > 1e−7 ≈ FLAT_RTOL: the rim
+/// vertices of pancakes 1–2 × FLAT_RTOL thick were dropped and every hull route failed —
+/// `HullFailed` for F_B of α = 0, β = π/2 − 1.5e−8.)
+const VERTEX_SV_TOL: f64 = 10.0 * GEOM_RTOL;
+
+/// σ_min of the matrix whose rows are `rows` (3 columns), by a row-wise Givens QR (R upper
+/// triangular 3 × 3, then its SVD); 0 for fewer than 3 rows.
+fn min_singular_value(rows: impl Iterator<Item = Vector3<f64>>) -> f64 {
+    let mut r = Matrix3::<f64>::zeros();
+    let mut k = 0usize;
+    for n in rows {
+        let mut x = n;
+        for j in 0..3 {
+            let h = r[(j, j)].hypot(x[j]);
+            if h == 0.0 {
+                continue;
+            }
+            let (c, s) = (r[(j, j)] / h, x[j] / h);
+            for l in j..3 {
+                let (a, b) = (r[(j, l)], x[l]);
+                r[(j, l)] = c * a + s * b;
+                x[l] = c * b - s * a;
+            }
+        }
+        k += 1;
+    }
+    if k < 3 {
+        return 0.0;
+    }
+    r.svd(false, false).singular_values.min()
+}
 
 /// Reusable buffers of [`Polytope::check_oriented_boundary`] (outgoing edges per vertex).
 #[derive(Debug, Default, Clone)]
@@ -473,15 +511,16 @@ impl Polytope {
         // Vertex filter: active normals of rank 3.
         let mut verts = Vec::new();
         for p in &pts {
-            let mut g = Matrix3::zeros();
-            let mut n_active = 0usize;
-            for h in halfspaces.iter().filter(|h| h.signed_distance(p) >= -tol) {
-                g += h.normal * h.normal.transpose();
-                n_active += 1;
-            }
-            let lmin = g.symmetric_eigenvalues().min();
-            // the eigenvalue noise grows with the number of summed outer products
-            if lmin > VERTEX_RANK_TOL * n_active.max(3) as f64 / 3.0 {
+            let active = || {
+                halfspaces
+                    .iter()
+                    .filter(|h| h.signed_distance(p) >= -tol)
+                    .map(|h| h.normal)
+            };
+            let n_active = active().count();
+            if n_active >= 3
+                && min_singular_value(active()) > VERTEX_SV_TOL * (n_active as f64 / 3.0).sqrt()
+            {
                 verts.push(*p);
             }
         }
@@ -529,44 +568,63 @@ impl Polytope {
     }
 
     /// A solid from a closed triangle mesh (e.g. a validated parry hull): each triangle becomes
-    /// a facet, oriented outward, coplanar neighbours are not merged. Checks V − E + F = 2 and
-    /// that every edge joins exactly two triangles.
+    /// a facet, coplanar neighbours are not merged. The mesh's own winding is kept (one global
+    /// flip if its signed volume `Σ (a − c)·((b − c) × (d − c))/6` about the vertex centroid c is
+    /// negative) and each normal is that of its triangle's winding; the boundary must then pass
+    /// [`Polytope::check_oriented_boundary`]: every directed edge once and its reverse once
+    /// (a closed, consistently oriented 2-manifold), V − E + F = 2, positive area about each
+    /// normal, every vertex on the boundary.
+    ///
+    /// (Turning each triangle outward from the centroid, as this builder did before, hides a
+    /// fold: a mis-wound triangle is silently flipped and counted with the wrong sign, and its
+    /// undirected edges still pair up. Found as a parry mesh of a thin near-degenerate F_B —
+    /// 17 points in clusters 1e−7 · scale apart — built with volume 792.1 instead of 696.5 N³,
+    /// which made V_FB depend on the rotor order.)
     ///
     /// # Errors
-    /// [`PolytopeError::Inconsistent`] if the mesh is not a closed 2-manifold.
+    /// [`PolytopeError::Inconsistent`] if the mesh has an invalid index or a degenerate triangle,
+    /// is not a closed consistently oriented 2-manifold, or has no positive volume.
     pub(crate) fn from_triangles(
         vertices: &[Vector3<f64>],
         triangles: &[[usize; 3]],
         scale: f64,
     ) -> Result<Self, PolytopeError> {
         let n = vertices.len();
-        let c = if n > 0 {
-            vertices.iter().sum::<Vector3<f64>>() / n as f64
-        } else {
-            Vector3::zeros()
+        let bad = |euler: i64| PolytopeError::Inconsistent {
+            max_violation: 0.0,
+            tolerance: GEOM_RTOL * scale,
+            euler,
         };
+        if n == 0 || triangles.iter().flatten().any(|&i| i >= n) {
+            return Err(bad(0));
+        }
+        let c = vertices.iter().sum::<Vector3<f64>>() / n as f64;
+        let signed: f64 = triangles
+            .iter()
+            .map(|t| {
+                let (a, b, d) = (vertices[t[0]] - c, vertices[t[1]] - c, vertices[t[2]] - c);
+                a.dot(&b.cross(&d))
+            })
+            .sum();
+        let flip = signed < 0.0;
         let mut facets = Vec::with_capacity(triangles.len());
         for t in triangles {
-            if t.iter().any(|&i| i >= n) {
-                continue;
-            }
-            let (a, b, cc) = (vertices[t[0]], vertices[t[1]], vertices[t[2]]);
-            let nrm = (b - a).cross(&(cc - a));
-            let len = nrm.norm();
-            let (normal, verts) = if len > 0.0 {
-                let nn = nrm / len;
-                if nn.dot(&(a - c)) >= 0.0 {
-                    (nn, vec![t[0], t[1], t[2]])
-                } else {
-                    (-nn, vec![t[0], t[2], t[1]])
-                }
+            let w = if flip {
+                [t[0], t[2], t[1]]
             } else {
-                (Vector3::z(), vec![t[0], t[1], t[2]])
+                [t[0], t[1], t[2]]
             };
+            let (a, b, d) = (vertices[w[0]], vertices[w[1]], vertices[w[2]]);
+            let nrm = (b - a).cross(&(d - a));
+            let len = nrm.norm();
+            if !(len > 0.0 && len.is_finite()) {
+                return Err(bad(0));
+            }
+            let normal = nrm / len;
             facets.push(Facet {
                 normal,
                 offset: normal.dot(&a),
-                vertices: verts,
+                vertices: w.to_vec(),
                 sliver: false,
             });
         }
@@ -576,13 +634,9 @@ impl Polytope {
             facets,
             scale,
         };
-        let euler = p.euler_characteristic();
-        if euler != 2 || !p.edges_manifold() || p.volume() <= 0.0 {
-            return Err(PolytopeError::Inconsistent {
-                max_violation: 0.0,
-                tolerance: GEOM_RTOL * scale,
-                euler,
-            });
+        p.check_oriented_boundary(&mut BoundaryScratch::default())?;
+        if p.volume().is_nan() || p.volume() <= 0.0 {
+            return Err(bad(p.euler_characteristic()));
         }
         // Sliver triangles (zero or tiny area) have no reliable plane: as half-spaces they could
         // cut the polytope (radial function, clipping, hover tilt). They stay in the boundary
@@ -768,6 +822,10 @@ impl Polytope {
                 euler,
             });
         }
+        // each group's cycle is counter-clockwise about its own normal, which was turned
+        // outward from the centroid: a fold would still pair its undirected edges, but not its
+        // directed ones (see `from_triangles`)
+        p.check_oriented_boundary(&mut BoundaryScratch::default())?;
         Ok(p)
     }
 

@@ -56,24 +56,44 @@ pub enum Method {
     Hull,
 }
 
-/// Orthonormal bases (row space, kernel) of a 3 × m matrix given by its columns, with the rank
-/// from its singular values.
-#[allow(clippy::type_complexity)]
-fn bases(cols: &[Vector3<f64>]) -> (usize, DMatrix<f64>, DMatrix<f64>) {
+/// Orthonormal bases `(r, A, B)` of the row space Im Mᵀ (m × r) and the kernel ker M
+/// (m × (m − r)) of the 3 × m moment matrix M (N·m/Hz², body frame; thesis §1.2.2.3, (1.18))
+/// given by its columns, with r = rk M decided exactly as
+/// [`tiltlab_model::Platform::moment_rank`] does: the number of singular values of M above
+/// [`tiltlab_model::platform::RANK_RTOL`] · σ₁.
+///
+/// Backward-stable route: the thin SVD `Mᵀ = U Σ Vᵀ` (Golub–Kahan, sorted σ₁ ≥ σ₂ ≥ σ₃) gives
+/// A = the first r columns of U; the full Householder QR `A = Q R` (Q m × m orthogonal) gives
+/// B = the last m − r columns of Q, an orthonormal complement of A to working precision. Both
+/// are exact bases of a matrix within ~ε‖M‖ of M (and, for r < 3, of M with its singular values
+/// below the rank tolerance set to 0), so `‖M B‖ ≲ m ε ‖M‖ + σ_{r+1}` and `BᵀB = I`, `AᵀB = 0`
+/// to ~m ε. (The eigenvectors of the Gram matrix MᵀM used before were accurate only to
+/// ~ε (σ₁/σ₃)², which near a rank drop of M made F_B depend on the rotor order: bug B2.)
+///
+/// # Errors
+/// [`PolytopeError::NonFinite`] for a non-finite entry of M.
+#[allow(non_snake_case, clippy::type_complexity)]
+fn bases(cols: &[Vector3<f64>]) -> Result<(usize, DMatrix<f64>, DMatrix<f64>), PolytopeError> {
     let m = cols.len();
     if m == 0 {
-        return (0, DMatrix::zeros(0, 0), DMatrix::zeros(0, 0));
+        return Ok((0, DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)));
     }
-    let mat = DMatrix::from_fn(3, m, |i, j| cols[j][i]);
-    let sv = mat.clone().svd(false, false).singular_values;
-    let rank = tiltlab_model::platform::numerical_rank(sv.as_slice());
-    let gram = DMatrix::from_fn(m, m, |i, j| cols[i].dot(&cols[j]));
-    let eig = gram.symmetric_eigen();
-    let mut order: Vec<usize> = (0..m).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
-    let a = DMatrix::from_fn(m, rank, |i, j| eig.eigenvectors[(i, order[j])]);
-    let b = DMatrix::from_fn(m, m - rank, |i, j| eig.eigenvectors[(i, order[rank + j])]);
-    (rank, a, b)
+    for v in cols.iter().flat_map(|c| c.iter()) {
+        crate::error::finite("moment matrix M", *v)?;
+    }
+    let Mt = DMatrix::from_fn(m, 3, |i, j| cols[i][j]);
+    let svd = Mt.svd(true, false);
+    let rank = tiltlab_model::platform::numerical_rank(svd.singular_values.as_slice());
+    let Some(u) = svd.u.filter(|_| rank > 0) else {
+        // M = 0 (or no left factor): the whole input space is the kernel
+        return Ok((0, DMatrix::zeros(m, 0), DMatrix::identity(m, m)));
+    };
+    let A = u.columns(0, rank).into_owned();
+    // Q = H₁ ⋯ H_r (Householder reflections of A); Qᵀ = Qᵀ I, so B = (rows r.. of Qᵀ)ᵀ
+    let mut Qt = DMatrix::identity(m, m);
+    A.clone().qr().q_tr_mul(&mut Qt);
+    let B = Qt.rows(rank, m - rank).transpose();
+    Ok((rank, A, B))
 }
 
 fn n_choose_k(n: usize, k: usize) -> usize {
@@ -102,7 +122,7 @@ pub fn box_slice_vertices(platform: &Platform) -> Result<Vec<Vec<f64>>, Polytope
         return Ok(vec![vec![0.0; n]]);
     }
     let cols: Vec<Vector3<f64>> = active.iter().map(|&k| mm.column(k).into_owned()).collect();
-    let (r, a, _) = bases(&cols);
+    let (r, a, _) = bases(&cols)?;
     let solves = n_choose_k(na, r).saturating_mul(1usize << (na - r).min(60));
     if solves > MAX_SLICE_SOLVES {
         return Err(PolytopeError::TooLarge {
@@ -191,7 +211,7 @@ fn kernel_and_h(platform: &Platform) -> Option<(Vec<usize>, DMatrix<f64>, Matrix
         .iter()
         .map(|&k| platform.moment_matrix().column(k).into_owned())
         .collect();
-    let (_, _, b) = bases(&cols);
+    let (_, _, b) = bases(&cols).ok()?;
     if b.ncols() != 3 {
         return None;
     }
@@ -267,7 +287,7 @@ pub fn zero_moment_polytope(
         .iter()
         .map(|&k| platform.moment_matrix().column(k).into_owned())
         .collect();
-    let (_, _, b) = bases(&cols);
+    let (_, _, b) = bases(&cols)?;
     let kernel_dim = b.ncols();
     let scale = points
         .iter()
@@ -307,6 +327,7 @@ pub fn zero_moment_polytope(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
     use tiltlab_model::presets;
 
     #[test]
@@ -373,6 +394,77 @@ mod tests {
         assert_eq!(zm.polytope.volume(), 0.0);
         let a = crate::analyze(&p, Method::Hull).expect("a value");
         assert_eq!((a.v_f, a.v_fb, a.tilt_best_deg), (0.0, 0.0, None));
+    }
+
+    /// The running rotors' moment columns of `p` and the 3 × m matrix M they form.
+    fn moment_columns(p: &Platform) -> (Vec<Vector3<f64>>, DMatrix<f64>) {
+        let cols: Vec<Vector3<f64>> = (0..p.n_rotors())
+            .filter(|&k| p.u_max()[k] > 0.0)
+            .map(|k| p.moment_matrix().column(k).into_owned())
+            .collect();
+        let m = DMatrix::from_fn(3, cols.len(), |i, j| cols[j][i]);
+        (cols, m)
+    }
+
+    /// Bug B2: near a rank drop of M (σ₃/σ₁ down to 1e-8) the bases are backward stable —
+    /// checked against M itself, not against the decomposition: ‖M B‖ ≤ 8 m ε ‖M‖ (rank 3),
+    /// BᵀB = I, AᵀA = I and AᵀB = 0 to 8 m ε. The eigenvectors of MᵀM used before gave
+    /// ‖M B‖/‖M‖ up to ~1e-9 here (ε (σ₁/σ₃)² · σ₃/σ₁).
+    #[test]
+    fn bases_are_backward_stable_near_a_rank_drop() {
+        // cot α* = c_τ/(c_f ℓ): b = c_f ℓ cos α − c_τ sin α = 0 for one spin convention
+        let r = presets::TABLE_2_1_CTAU / (presets::TABLE_2_1_CF * presets::TABLE_2_1_ARM);
+        let alpha_star = (1.0 / r).atan();
+        let mut seen_rank_3_ill = 0;
+        for (da, beta) in [
+            (1e-4, 0.0),
+            (1e-6, 0.0),
+            (-1e-8, 0.0),
+            (1e-6, 3e-6),
+            (0.0, 0.0),
+            (1e-5, 1e-2),
+        ] {
+            for pa in [alpha_star + da, PI - alpha_star - da] {
+                let p = presets::hexarotor_table_2_1_params(pa, beta).expect("valid");
+                for n_rotors in [6, 7, 8] {
+                    let q = presets::star_table_2_1_params(n_rotors, pa, beta).expect("valid");
+                    let plats = if n_rotors == 6 {
+                        vec![p.clone(), q]
+                    } else {
+                        vec![q]
+                    };
+                    for plat in plats {
+                        let (cols, m) = moment_columns(&plat);
+                        let nc = cols.len();
+                        let (rank, a, b) = bases(&cols).expect("finite");
+                        let sv = m.clone().svd(false, false).singular_values;
+                        let cond = sv[2] / sv[0];
+                        let tol = 8.0 * nc as f64 * f64::EPSILON;
+                        assert_eq!(rank, plat.moment_rank(), "{pa} {beta}");
+                        assert_eq!((a.shape(), b.shape()), ((nc, rank), (nc, nc - rank)));
+                        let eye = |k| DMatrix::<f64>::identity(k, k);
+                        let dev = |x: DMatrix<f64>| x.amax();
+                        assert!(dev(a.transpose() * &a - eye(rank)) <= tol);
+                        assert!(dev(b.transpose() * &b - eye(nc - rank)) <= tol);
+                        assert!(dev(a.transpose() * &b) <= tol);
+                        let mb = (&m * &b).norm() / m.norm();
+                        if rank == 3 {
+                            assert!(mb <= tol, "{pa} {beta}: ‖MB‖/‖M‖ = {mb:e}, σ₃/σ₁ {cond:e}");
+                            if cond < 1e-4 {
+                                seen_rank_3_ill += 1;
+                            }
+                        } else {
+                            // the dropped singular direction is in the kernel by decision
+                            assert!(mb <= tol + 2.0 * tiltlab_model::platform::RANK_RTOL);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            seen_rank_3_ill >= 10,
+            "{seen_rank_3_ill} ill-conditioned rank-3 cases"
+        );
     }
 
     #[test]

@@ -10,8 +10,12 @@
 //!
 //! Known bugs found by these properties (see the `regression_*` tests at the end, `#[ignore]`d
 //! until fixed): near-degenerate zero-moment polytopes (β within ~1e-8…1e-2 rad of 0, or α near
-//! the rank-drop angles ≈ 85.5° / 175.5° for Table 2.1) make `zero_moment_polytope` return
-//! `HullFailed` and `Polytope::clip` return `Inconsistent`. Each property therefore runs twice: the
+//! the rank-drop angles ≈ 85.5° / 175.5° for Table 2.1) made `zero_moment_polytope` return
+//! `HullFailed` and `Polytope::clip` return `Inconsistent`. Fixed so far: the kernel basis (B2),
+//! folded parry meshes accepted by `Polytope::from_triangles`, and the exact builder's vertex
+//! test dropping rim vertices of solids 1–2 × FLAT_RTOL thick. Still open: the hull route fails
+//! on near-flat point sets (thickness ~1e-7…1e-6 of the scale) with clusters of slice vertices
+//! ~1e-7…1e-6 · scale apart (n = 6, 7 with α ≈ π/2 or π and β ≈ 0 or ±π/2). Each property therefore runs twice: the
 //! default test *rejects* (skips) cases that hit exactly those two error variants, and its
 //! `*_strict` twin (`#[ignore]`d; run with `cargo test -- --ignored`) counts them as failures.
 //!
@@ -78,10 +82,12 @@ enum Mode {
 }
 
 /// Smallest σ₃/σ₁ of M (running rotors' columns) below which [`Mode::SkipKnownBugs`] rejects a
-/// case in the comparisons of *different* platforms (rotation, relabelling, convention): near a
-/// rank drop the kernel basis from eig(MᵀM) is accurate only to ~ε(σ₁/σ₃)² and F_B's volume is
-/// hypersensitive to it (known bug B2 in the report: 509.8 vs 497.4 N³ for two labellings of one
-/// platform with σ₃/σ₁ = 2.5e-5).
+/// case in the comparisons of *different* platforms (rotation, relabelling, convention). Bug B2
+/// (the kernel basis from eig(MᵀM), accurate only to ~ε(σ₁/σ₃)²: 509.8 vs 497.4 N³ for two
+/// labellings of one platform with σ₃/σ₁ = 2.5e-5) is fixed
+/// (`regression_relabelling_changes_v_fb_near_a_rank_drop`); the skip stays because such
+/// platforms have near-flat F_B with clustered slice vertices, on which the hull route can still
+/// fail (`HullFailed`, the strict twins).
 const MIN_MOMENT_CONDITIONING: f64 = 1e-2;
 
 /// σ₃/σ₁ of the moment matrix restricted to running rotors (1 if fewer than 3 run).
@@ -1104,7 +1110,7 @@ proptest! {
     }
 
     #[test]
-    #[ignore = "fails: near-degenerate F_B gives HullFailed (see regression_* tests)"]
+    #[ignore = "fails: hull route HullFailed on near-flat F𝒰/F_B with clustered points (hull kernel; see module docs)"]
     fn hull_volume_is_zonotope_formula_strict(s in spec(3..=8, false, Overrides::Any)) {
         prop_hull_volume_is_zonotope_formula(&s, Mode::Strict)?;
     }
@@ -1116,7 +1122,7 @@ proptest! {
     }
 
     #[test]
-    #[ignore = "fails: near-degenerate F_B gives HullFailed (see regression_* tests)"]
+    #[ignore = "fails: hull route HullFailed on near-flat F𝒰/F_B with clustered points (hull kernel; see module docs)"]
     fn vertices_satisfy_facets_and_euler_is_2_strict(s in spec(3..=8, false, Overrides::Any)) {
         prop_structure(&s, Mode::Strict)?;
     }
@@ -1128,7 +1134,7 @@ proptest! {
     }
 
     #[test]
-    #[ignore = "fails: near-degenerate F_B gives HullFailed/Inconsistent (see regression_* tests)"]
+    #[ignore = "fails: hull route HullFailed on near-flat F_B with clustered slice vertices (n = 7, α = π/2 − 4e-8, β = 0; seed 2)"]
     fn hover_area_by_two_routes_strict(s in spec(6..=8, false, Overrides::Any), lambda in 0.02..0.98f64) {
         prop_hover_area_two_routes(&s, lambda, Mode::Strict)?;
     }
@@ -1144,7 +1150,7 @@ proptest! {
     }
 
     #[test]
-    #[ignore = "fails: near-degenerate F_B gives HullFailed/Inconsistent (see regression_* tests)"]
+    #[ignore = "fails: hull route HullFailed on near-flat F𝒰/F_B with clustered points (hull kernel; see module docs)"]
     fn clip_plus_complement_is_total_strict(
         s in spec(6..=8, false, Overrides::Any),
         seed in any::<u64>(),
@@ -1168,11 +1174,12 @@ proptest! {
         prop_tilt_feasible(&s, Mode::SkipKnownBugs)?;
     }
 
-    /// 6c, strict. FAILS: n = 6, α = 0.0438, β = −2.82e-6 (ℓ = 0.912, c_f = 2.39e-3,
-    /// c_τ = 5.63e-5, ū = 19188, m = 7.055): best_deg = 178.74°, direction ≈ −e₃ with ρ = 0,
-    /// although F_B ⊂ {f_z ≥ 0} (bug B7, F_B triangulated with sliver facets).
+    /// 6c, strict. Bug B7 (n = 6, α = 0.0438, β = −2.82e-6: best_deg = 178.74° with ρ = 0) no
+    /// longer fails (`regression_max_hover_tilt_infeasible_direction`); passes for the CI seed
+    /// and seed 1. FAILS for seeds 2–6: n = 7, α = 0, β = 1.5707962245918858 (a near-flat F_B):
+    /// best direction at 89.99999° with mg·d outside F_B beyond 10 × its tolerance.
     #[test]
-    #[ignore = "fails: max_hover_tilt returns an infeasible direction on sliver facets (bug B7)"]
+    #[ignore = "fails: best tilt direction infeasible on a near-flat F_B (n = 7, α = 0, β = π/2 − 1e-7; seed 2)"]
     fn max_hover_tilt_direction_is_feasible_strict(s in spec(6..=8, false, Overrides::Any)) {
         prop_tilt_feasible(&s, Mode::Strict)?;
     }
@@ -1237,21 +1244,21 @@ proptest! {
     /// 8b, strict twin (relabelling). FAILS, e.g. n = 7, α = 0.390, β = −3.08e-6, rotor 4 with
     /// cant 0 and dihedral π/2 − 1.3e-4 (σ₃/σ₁ of M = 2.5e-5): V_FB = 509.78 vs 497.45 N³.
     #[test]
-    #[ignore = "fails: F_B depends on rotor order near a rank drop of M (report, bug B2)"]
+    #[ignore = "fails: hull route HullFailed on near-flat F_B with clustered slice vertices (B2 itself fixed, see regression test)"]
     fn relabelling_rotors_changes_no_metric_strict(s in spec(3..=8, false, Overrides::Any), k in 1usize..8) {
         prop_relabel(&s, k, Mode::Strict)?;
     }
 
     /// 8, strict twin (rotation).
     #[test]
-    #[ignore = "fails: near-degenerate F_B gives HullFailed (see regression_* tests)"]
+    #[ignore = "fails: hull route HullFailed on near-flat F𝒰/F_B with clustered points (hull kernel; see module docs)"]
     fn rotation_changes_no_metric_strict(s in spec(3..=8, false, Overrides::NoKappa), k in 1usize..8) {
         prop_rotation(&s, k, Mode::Strict)?;
     }
 
     /// 6b, strict twin.
     #[test]
-    #[ignore = "fails: near-degenerate F_B gives HullFailed (see regression_* tests)"]
+    #[ignore = "fails: hull route HullFailed on near-flat F𝒰/F_B with clustered points (hull kernel; see module docs)"]
     fn ball_volume_bounded_and_monotone_strict(
         s in spec(6..=8, false, Overrides::Any),
         fractions in prop::array::uniform4(0.01..1.0f64),
@@ -1381,10 +1388,10 @@ proptest! {
         prop_closed_forms(&c, Mode::SkipKnownBugs)?;
     }
 
-    /// 3, strict. FAILS at β = 0 too, e.g. c_f = 4.18e-3, ū = 1134.6, ρ = 0.219, ℓ = 0.2016,
-    /// c_τ = 1.507e-4, case C (α ≈ 84.1°): `analyze` → HullFailed (13 slice points).
+    /// 3, strict (no case near a rank drop of M is skipped). Failed before the B2 fix, e.g.
+    /// c_f = 4.18e-3, ū = 1134.6, ρ = 0.219, ℓ = 0.2016, c_τ = 1.507e-4, case C (α ≈ 84.1°):
+    /// `analyze` → HullFailed (13 slice points); passes for the CI seed and seeds 1–6.
     #[test]
-    #[ignore = "fails: zero_moment_polytope HullFailed at β = 0 for some ℓ, c_τ (report)"]
     fn closed_forms_equal_general_route_strict(c in ch2_case()) {
         prop_closed_forms(&c, Mode::Strict)?;
     }
@@ -1843,5 +1850,125 @@ fn diagnostic_rejection_rates() {
             }
         }
         println!("{name:>20}: {ok} checked, {rejected} rejected, {failed} failed (of 500)");
+    }
+}
+
+/// `platform` with its rotors relabelled as in [`prop_relabel`]: rotor i gets every parameter of
+/// rotor (i + k) mod n (`base` is the builder `platform` came from).
+fn relabelled(mut base: PlatformBuilder, platform: &Platform, k: usize) -> Platform {
+    let n = platform.n_rotors();
+    for i in 0..n {
+        let j = (i + k) % n;
+        let r = platform.rotors()[j];
+        base = base.rotor_override(
+            i,
+            RotorOverride {
+                azimuth: Some(r.azimuth),
+                cant: Some(r.signed_cant(j) * cant_sign(i)),
+                dihedral: Some(r.dihedral),
+                arm_length: Some(r.arm_length),
+                height: Some(r.height),
+                c_f: Some(r.c_f),
+                c_tau: Some(r.c_tau),
+                kappa: Some(r.kappa),
+                u_max: Some(r.u_max),
+            },
+        );
+    }
+    base.build().expect("valid")
+}
+
+/// V_FB of a hexarotor by the route independent of vertex enumeration and hulls:
+/// `|det H| · vol(S)`, S the box slice in kernel coordinates (`zero_moment_kernel_hrep`), its
+/// volume from the half-spaces alone (`polytope::hrep_volume`).
+fn v_fb_from_kernel_hrep(p: &Platform) -> f64 {
+    let (hs, det_h, radius) =
+        tiltlab_polytope::slice::zero_moment_kernel_hrep(p).expect("3-dimensional kernel");
+    det_h * tiltlab_polytope::polytope::hrep_volume(&hs, radius)
+}
+
+/// Bug B2: near a rank drop of M (Table 2.1 parameters, α = π − α* + 1e−7 with
+/// `cot α* = c_τ/(c_f ℓ)` or `tan α* = c_τ/(c_f ℓ)`, σ₃/σ₁ ≈ 8e−8) V_FB depended on the rotor
+/// order: 696.53 N³ for five labellings and 792.13 N³ for one (β = 1e−3, printed convention);
+/// 8161.95 vs 8952.87 N³ (β = 1e−6, text convention). Two causes: the kernel basis from
+/// eig(MᵀM) (‖M B‖/‖M‖ up to 7e−9 instead of ~1e−16, fixed by SVD + Householder QR in
+/// `slice::bases`), and a folded parry mesh accepted by `Polytope::from_triangles`, which turned
+/// every triangle outward from the centroid (fixed: the mesh's own winding, checked as an
+/// oriented 2-manifold). Every labelling must now give the volume of the independent kernel
+/// H-representation route, within the hull route's merge slack.
+#[test]
+fn regression_relabelling_changes_v_fb_near_a_rank_drop() {
+    let r = presets::TABLE_2_1_CTAU / (presets::TABLE_2_1_CF * presets::TABLE_2_1_ARM);
+    for (spin, alpha, beta) in [
+        (SpinConvention::PrintedMatrix, PI - r.atan() + 1e-7, 1e-3),
+        (SpinConvention::Text, PI - (1.0 / r).atan() + 1e-7, 1e-6),
+    ] {
+        let base = || {
+            Platform::builder(6)
+                .cant(alpha)
+                .dihedral(beta)
+                .arm_length(presets::TABLE_2_1_ARM)
+                .c_f(presets::TABLE_2_1_CF)
+                .c_tau(presets::TABLE_2_1_CTAU)
+                .u_max(presets::TABLE_2_1_UMAX)
+                .mass(presets::TABLE_2_1_MASS)
+                .spin_convention(spin)
+        };
+        let p = base().build().expect("valid");
+        assert!(moment_conditioning(&p) < 1e-6, "not near a rank drop");
+        for k in 0..6 {
+            let q = relabelled(base(), &p, k);
+            let zm = zero_moment_polytope(&q, Method::Exact).expect("F_B is built");
+            let fb = &zm.polytope;
+            let slack = route_slack(&zm) * fb.surface_area() + volume_atol(fb);
+            close(
+                &format!("{spin:?}, relabelled by {k}: V_FB vs kernel H-rep"),
+                fb.volume(),
+                v_fb_from_kernel_hrep(&q),
+                1e-9,
+                slack,
+            )
+            .unwrap();
+        }
+    }
+}
+
+/// The exact builder's vertex test dropped the rim vertices of thin solids: this F_B (a hexagonal
+/// bipyramid 3.9e−6 N thick at scale 24.6 N, 1.6 × FLAT_RTOL) had λ_min(Σ n nᵀ) ≈ 8e−15 at its
+/// rim, below the old threshold 1.3e−14, so every hull route failed (`HullFailed`, found by the
+/// hover-area and tilt strict twins; persisted seed). Now a value, with the volume of the
+/// independent kernel H-representation route.
+#[test]
+fn regression_thin_f_b_rim_vertices_kept() {
+    let p = Spec {
+        n: 6,
+        alpha: 0.0,
+        beta: 1.5707962815742986,
+        arm: 0.4700466698563918,
+        c_f: 0.0006437714110607062,
+        c_tau: 1.4643618852319994e-5,
+        u_max: 22100.346868035384,
+        mass: 9.90248749239627,
+        spin: SpinConvention::Text,
+        overrides: vec![],
+    }
+    .platform();
+    for method in [Method::Exact, Method::Hull] {
+        let zm = zero_moment_polytope(&p, method).expect("F_B is built");
+        let fb = &zm.polytope;
+        assert!(
+            fb.is_solid() && fb.vertices().len() == 8,
+            "{method:?}: {fb:?}"
+        );
+        check_structure("thin F_B", fb).unwrap();
+        let slack = route_slack(&zm) * fb.surface_area() + volume_atol(fb);
+        close(
+            &format!("{method:?}: V_FB vs kernel H-rep"),
+            fb.volume(),
+            v_fb_from_kernel_hrep(&p),
+            1e-9,
+            slack,
+        )
+        .unwrap();
     }
 }
