@@ -14,10 +14,15 @@
 //! with `--nocapture`) to show the validation at work.
 
 use tiltlab_model::presets;
+use tiltlab_polytope::hull::HullRoute;
+use tiltlab_polytope::hull::VolumeCache;
 use tiltlab_polytope::polytope::hrep_volume;
 use tiltlab_polytope::slice::{BuildRoute, Method, zero_moment_kernel_hrep, zero_moment_polytope};
-use tiltlab_polytope::sweep::{Grid, sweep};
-use tiltlab_polytope::zonotope::{unconstrained_polytope_hull, unconstrained_volume};
+use tiltlab_polytope::sweep::{Grid, sweep, sweep_blocks};
+use tiltlab_polytope::zonotope::{
+    unconstrained_polytope_hull, unconstrained_volume, unconstrained_volume_hull,
+    unconstrained_volume_hull_cached,
+};
 
 const CELLS: usize = 361;
 /// Peak volumes of the sweeps (N³): tolerances are relative to the cell's volume, floored at
@@ -39,29 +44,76 @@ fn fig_3_2_every_hull_volume_is_right() {
             let p = presets::hexarotor_table_2_1_params(a, b).expect("valid");
             let exact = unconstrained_volume(&p);
             let (h, info) = unconstrained_polytope_hull(&p).expect("validated hull");
-            (exact, h.volume(), info)
+            let (vol, vinfo) = unconstrained_volume_hull(&p).expect("validated hull volume");
+            (exact, h.volume(), info, vol, vinfo)
         },
         None,
     );
-    let mut fallbacks = 0;
-    for (i, (exact, hull, info)) in res.iter().enumerate() {
+    let (mut fallbacks, mut triangulated, mut tri_rejected) = (0, 0, 0);
+    for (i, (exact, hull, info, vol, vinfo)) in res.iter().enumerate() {
         let route = info.route;
         let (a, b) = grid.cell(i);
-        assert!(
-            (exact - hull).abs() <= 1e-9 * exact.max(VF_PEAK),
-            "cell α = {:.1}°, β = {:.1}°: exact {exact}, hull {hull} ({route:?})",
+        let at = format!(
+            "cell α = {:.1}°, β = {:.1}°",
             a.to_degrees(),
             b.to_degrees()
+        );
+        assert!(
+            (exact - hull).abs() <= 1e-9 * exact.max(VF_PEAK),
+            "{at}: exact {exact}, hull {hull} ({route:?})"
+        );
+        // the volume-only route (the sweeps' V_F by `Method::Hull`)
+        assert!(
+            (exact - vol).abs() <= 1e-9 * exact.max(VF_PEAK),
+            "{at}: exact {exact}, hull_volume {vol} ({:?})",
+            vinfo.route
         );
         // A repaired cell: the first attempt (the in-house hull) was rejected by validation.
         if info.rejected > 0 {
             fallbacks += 1;
         }
+        if vinfo.route == HullRoute::Triangulated {
+            triangulated += 1;
+        }
+        if vinfo.rejected > 0 {
+            tri_rejected += 1;
+        }
     }
     println!(
-        "Fig 3.2 grid: {fallbacks} of {} cells needed a hull fallback (first attempt rejected)",
+        "Fig 3.2 grid: {fallbacks} of {} cells needed a hull fallback (first attempt rejected); \
+         hull_volume: triangulated kernel accepted on {triangulated}, built and rejected on \
+         {tri_rejected}",
         res.len()
     );
+    // the fast kernel is the route actually taken off the degenerate rows (α = 0°, 180°)
+    assert!(triangulated >= res.len() * 9 / 10, "{triangulated}");
+
+    // the same volumes through a `VolumeCache` per block of cells (as `tiltlab sweep --method
+    // hull`): cached triangulations certified for each new cell
+    let cached = sweep_blocks(
+        &grid,
+        VolumeCache::new,
+        |cache, a, b| {
+            let p = presets::hexarotor_table_2_1_params(a, b).expect("valid");
+            unconstrained_volume_hull_cached(&p, cache).expect("validated hull volume")
+        },
+        None,
+    );
+    let mut cached_triangulated = 0;
+    for (i, ((exact, _, _, _, _), (vol, info))) in res.iter().zip(&cached).enumerate() {
+        let (a, b) = grid.cell(i);
+        assert!(
+            (exact - vol).abs() <= 1e-9 * exact.max(VF_PEAK),
+            "cell α = {:.1}°, β = {:.1}°: exact {exact}, cached hull_volume {vol} ({:?})",
+            a.to_degrees(),
+            b.to_degrees(),
+            info.route
+        );
+        if info.route == HullRoute::Triangulated {
+            cached_triangulated += 1;
+        }
+    }
+    assert_eq!(cached_triangulated, triangulated);
 }
 
 #[test]

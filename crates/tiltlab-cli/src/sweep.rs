@@ -5,8 +5,9 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use tiltlab_polytope::sweep::{Grid, star_unconstrained_volume, sweep};
-use tiltlab_polytope::{Method, Metric, evaluate};
+use tiltlab_polytope::hull::VolumeCache;
+use tiltlab_polytope::sweep::{Grid, star_unconstrained_volume, sweep_blocks};
+use tiltlab_polytope::{Method, Metric, evaluate_with};
 
 use crate::cli::SweepArgs;
 use crate::output::Output;
@@ -41,12 +42,14 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let fast = metrics.as_slice() == [Metric::VF] && method == Method::Exact && params.is_uniform();
     let thrust_max = params.c_f * params.u_max;
     let n = params.n_rotors;
-    let cell = |a: f64, b: f64| -> Result<Vec<f64>> {
+    // V_F by the hull route reuses the previous cells' triangulations (each certified for the
+    // new cell) within fixed blocks of cells, so the output is the same at any thread count
+    let cell = |cache: &mut VolumeCache, a: f64, b: f64| -> Result<Vec<f64>> {
         if fast {
             Ok(vec![star_unconstrained_volume(n, a, b, thrust_max)?])
         } else {
             let p = params.platform(a, b)?;
-            Ok(evaluate(&p, method, metrics)?)
+            Ok(evaluate_with(&p, method, metrics, Some(cache))?)
         }
     };
 
@@ -65,12 +68,12 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     };
     let started = Instant::now();
     let results = match args.threads {
-        None => sweep(&grid, cell, Some(&progress)),
+        None => sweep_blocks(&grid, VolumeCache::new, cell, Some(&progress)),
         Some(t) => rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build()
             .context("cannot build the thread pool")?
-            .install(|| sweep(&grid, cell, Some(&progress))),
+            .install(|| sweep_blocks(&grid, VolumeCache::new, cell, Some(&progress))),
     };
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();

@@ -1,7 +1,8 @@
 //! Criterion benchmarks of the polytope hot paths: the exact zonotope volume (one cell and the
 //! full Fig 3.2 361×361 (α, β) sweep), the validated hull of a hexarotor's 2⁶ subset sums (one
-//! cell — the full route, the in-house hull alone, parry alone — and a 61×61 sweep), and the
-//! zero-moment metrics of one configuration. Sweeps run in rayon pools of 1 and 2 threads;
+//! cell — the full route, the volume-only route `hull_volume` (cached and worst case), the
+//! in-house hull alone, parry alone — and a 61×61 sweep by the full and the volume-only route),
+//! and the zero-moment metrics of one configuration. Sweeps run in rayon pools of 1 and 2 threads;
 //! throughput is reported per cell.
 //!
 //! `docs/bench/scipy_hull_loop.py` is the reference for `fig_3_2_sweep_hull`: the same 61×61
@@ -16,10 +17,11 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 use tiltlab_model::platform::{cant_sign, rotor_axis};
 use tiltlab_model::presets::{self, TABLE_2_1_CF, TABLE_2_1_UMAX};
-use tiltlab_polytope::hull::{hull, in_house_hull};
-use tiltlab_polytope::sweep::{Grid, star_unconstrained_volume, sweep};
+use tiltlab_polytope::hull::{VolumeCache, hull, hull_volume, in_house_hull};
+use tiltlab_polytope::sweep::{Grid, star_unconstrained_volume, sweep, sweep_blocks};
 use tiltlab_polytope::zonotope::{
-    force_generators, subset_sums, unconstrained_polytope_hull, zonotope, zonotope_volume,
+    force_generators, subset_sums, unconstrained_polytope_hull, unconstrained_volume_hull,
+    unconstrained_volume_hull_cached, zonotope, zonotope_volume,
 };
 use tiltlab_polytope::{Method, Metric, evaluate};
 
@@ -67,6 +69,32 @@ fn hull_zonotope(c: &mut Criterion) {
             hull(black_box(&points))
                 .map(|(p, _)| p.volume())
                 .unwrap_or(f64::NAN)
+        })
+    });
+    // The volume-only route (`hull_volume`): a fresh triangulated hull, certified, no polytope.
+    g.bench_function("validated_hull_volume_64_points", |b| {
+        b.iter(|| hull_volume(black_box(&points)).map(|(v, _)| v))
+    });
+    // Through a `VolumeCache`, the same points every iteration: after the first, the cached
+    // triangulation is certified for them.
+    let mut cache = VolumeCache::new();
+    g.bench_function("validated_hull_volume_64_points_cached", |b| {
+        b.iter(|| cache.volume(black_box(&points)).map(|(v, _)| v))
+    });
+    // The cache's worst case: five cells with different hull combinatorics in turn, one more
+    // than the cache holds, so every call fails to certify four cached triangulations, then
+    // builds and certifies a fresh hull. Time per call.
+    let cells: Vec<Vec<Vector3<f64>>> =
+        [(0.6, 0.2), (1.2, -0.5), (0.3, 0.9), (2.0, 0.4), (2.6, -1.1)]
+            .iter()
+            .map(|&(a, be)| subset_sums(&hexarotor_generators(a, be)))
+            .collect();
+    let mut cache = VolumeCache::new();
+    g.bench_function("validated_hull_volume_64_points_cache_thrash", |b| {
+        let mut k = 0;
+        b.iter(|| {
+            k = (k + 1) % cells.len();
+            cache.volume(black_box(&cells[k])).map(|(v, _)| v)
         })
     });
     // The in-house hull alone: point merging, Quickhull, polytope, validation; no fallback.
@@ -184,6 +212,50 @@ fn fig_3_2_sweep_hull(c: &mut Criterion) {
             })
         });
     }
+    // The same cells by the volume-only hull route as `tiltlab sweep --method hull` runs it:
+    // blocks of 64 cells (`sweep_blocks`), each with a `VolumeCache` (the previous cells'
+    // triangulations tried first, each certified for the new points; else a fresh hull).
+    for threads in [1, 2] {
+        let pool = pool(threads);
+        g.bench_function(
+            format!("61x61_validated_hull_volume_{threads}_threads"),
+            |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        sweep_blocks(
+                            &grid,
+                            VolumeCache::new,
+                            |cache, a, be| {
+                                presets::hexarotor_table_2_1_params(a, be)
+                                    .ok()
+                                    .and_then(|p| unconstrained_volume_hull_cached(&p, cache).ok())
+                                    .map_or(f64::NAN, |(v, _)| v)
+                            },
+                            None,
+                        )
+                    })
+                })
+            },
+        );
+    }
+    // The volume-only route without the cache (`hull_volume`: a fresh certified hull per cell).
+    let pool1 = pool(1);
+    g.bench_function("61x61_validated_hull_volume_uncached_1_threads", |b| {
+        b.iter(|| {
+            pool1.install(|| {
+                sweep(
+                    &grid,
+                    |a, be| {
+                        presets::hexarotor_table_2_1_params(a, be)
+                            .ok()
+                            .and_then(|p| unconstrained_volume_hull(&p).ok())
+                            .map_or(f64::NAN, |(v, _)| v)
+                    },
+                    None,
+                )
+            })
+        })
+    });
     // Reference: the per-cell work outside the hull (platform, F, the 64 subset sums).
     let pool = pool(1);
     g.bench_function("61x61_reference_points_only_1_threads", |b| {

@@ -8,7 +8,7 @@ use crate::closed_form::{self, HexParams, HoverCase};
 use crate::hover::{extra_hovering_volume, hover_section, max_vertical_force};
 use crate::slice::{BuildRoute, Method, zero_moment_polytope};
 use crate::sphere::{dome_volume, max_hover_tilt};
-use crate::zonotope::{unconstrained_polytope_hull, unconstrained_volume};
+use crate::zonotope::{unconstrained_volume, unconstrained_volume_hull};
 
 /// Part I metrics of a platform (SI units: N, N², N³; angles in degrees where named `_deg`).
 #[derive(Debug, Clone, PartialEq)]
@@ -78,7 +78,7 @@ pub fn analyze(platform: &Platform, method: Method) -> Result<Analysis, Polytope
     let weight = platform.weight();
     let v_f = match method {
         Method::Exact => unconstrained_volume(platform),
-        Method::Hull => unconstrained_polytope_hull(platform)?.0.volume(),
+        Method::Hull => unconstrained_volume_hull(platform)?.0,
     };
     let zm = zero_moment_polytope(platform, method)?;
     let fb = &zm.polytope;

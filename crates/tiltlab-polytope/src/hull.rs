@@ -31,6 +31,15 @@
 //! the exact builder from the facet planes), each result held to the same two checks, before
 //! the route moves on to parry.
 //!
+//! **Volumes alone** ([`hull_volume`], what the sweeps' V_F by [`crate::Method::Hull`] uses) take
+//! a shorter first attempt: a triangulated boundary — a recently accepted triangulation from a
+//! small per-thread cache when it fits the new points, else a fresh beneath–beyond hull — is
+//! *certified* for the points (every point at most 1e−11 · scale above every face plane, the
+//! mean point inside every face, the ray from it crossing the boundary once, positive volume,
+//! not near-flat; `src/tri_hull.rs`) and its volume is summed over its triangles, with no
+//! polytope built. Where it declines, the full route above is taken. In a sweep the previous
+//! cell's triangulation usually certifies, and the volume costs ≈ 1.6 µs instead of ≈ 10.7 µs.
+//!
 //! Point merging ([`MERGE_STEPS`]) is greedy in x order; the candidates (points with another
 //! point within the merge distance) are found by bucketing x, so it is linear for the usual
 //! inputs (see `polytope::dedupe`).
@@ -43,6 +52,7 @@ use parry3d_f64::math::Vector3 as PVec;
 use crate::error::{PolytopeError, finite};
 use crate::polytope::{FLAT_RTOL, GEOM_RTOL, Halfspace, MERGE_RTOL, Polytope, affine_dim, dedupe};
 use crate::quickhull::{HullScratch, Shape};
+use crate::tri_hull::{Outcome, TriHull};
 
 /// Point-merging distances tried in turn (relative to the scale); a hull is accepted at the first
 /// that validates. Merging moves the boundary by at most that distance (≤ 1e−6 relative).
@@ -69,6 +79,8 @@ pub enum HullRoute {
     ParryMesh,
     /// Brute-force supporting planes.
     BruteForce,
+    /// The triangulated in-house kernel of [`hull_volume`] (volume only, no facets), validated.
+    Triangulated,
 }
 
 /// Diagnostics of [`hull`].
@@ -430,6 +442,119 @@ fn hull_attempt(
         max_violation: info.worst_rejected_violation,
         n_points: pts.len(),
     })
+}
+
+thread_local! {
+    /// Per-thread working memory of the triangulated volume kernel of [`hull_volume`] (its
+    /// buffers only: that function does not use the kernel's cache).
+    static TRI_SCRATCH: RefCell<TriHull> = RefCell::new(TriHull::new());
+}
+
+/// Volume of the validated convex hull of `points` (units of the coordinates, cubed), without
+/// building the polytope: a triangulated boundary is built and **certified** for the points
+/// (every input point at most 1e−11 · scale above every face plane, the mean point inside every
+/// face, the boundary covering the directions from it exactly once, positive volume, not
+/// near-flat; see the module docs), and the full route of [`hull`] (with all its fallbacks) is
+/// taken where that kernel declines — flat and near-flat sets always take the full route, so
+/// the flat handling (volume 0 below [`crate::polytope::FLAT_RTOL`] · scale, after merging
+/// points at [`MERGE_RTOL`] · scale) is the same as [`hull`]'s. The volume agrees with
+/// `hull(points)?.0.volume()` to the kernels' tolerances (points within ~1e−11 · scale of the
+/// boundary, merged points within [`MERGE_RTOL`] · scale), and depends on `points` alone. For
+/// many similar point sets (a sweep), [`VolumeCache::volume`] reuses triangulations.
+///
+/// `info.route` is [`HullRoute::Triangulated`] when the first kernel's hull was accepted; when it
+/// was built and rejected, `info.rejected` counts it.
+///
+/// # Errors
+/// [`PolytopeError::NonFinite`] for non-finite coordinates; [`PolytopeError::HullFailed`] as
+/// [`hull`].
+pub fn hull_volume(points: &[Vector3<f64>]) -> Result<(f64, HullInfo), PolytopeError> {
+    let outcome = TRI_SCRATCH.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut s) => s.volume(points, false),
+        // not reachable (nothing below re-enters), but never panic for it
+        Err(_) => TriHull::new().volume(points, false),
+    });
+    finish_volume(points, outcome)
+}
+
+/// [`hull_volume`] for a sequence of similar point sets (the cells of a sweep): the last few
+/// accepted triangulations are kept and tried first, each **certified from scratch** for the
+/// new points exactly as a freshly built one (a triangulation that does not fit is rejected,
+/// never trusted), so a volume costs ≈ 1.6 µs instead of ≈ 8 µs when the hull's combinatorics
+/// did not change (a hexarotor's 64 subset sums; `cargo bench -p tiltlab-polytope --bench
+/// polytope -- hull_zonotope`).
+///
+/// Which earlier triangulation is reused can change the result at the rounding level (a
+/// coplanar quadrilateral split along the other diagonal; a point within 1e−11 · scale of the
+/// boundary counted as a vertex or not): for results that depend on the input alone, use one
+/// cache per fixed unit of work, as [`crate::sweep::sweep_blocks`] does (one per block of
+/// cells, so sweeps are the same bits at any thread count).
+#[derive(Debug, Default, Clone)]
+pub struct VolumeCache {
+    tri: TriHull,
+}
+
+impl VolumeCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The validated hull volume of `points`, as [`hull_volume`], trying the cached
+    /// triangulations first.
+    ///
+    /// # Errors
+    /// As [`hull_volume`].
+    pub fn volume(&mut self, points: &[Vector3<f64>]) -> Result<(f64, HullInfo), PolytopeError> {
+        let outcome = self.tri.volume(points, true);
+        finish_volume(points, outcome)
+    }
+}
+
+/// The kernel's outcome as a result: its volume, or the flat decision, or the full route.
+fn finish_volume(
+    points: &[Vector3<f64>],
+    outcome: Outcome,
+) -> Result<(f64, HullInfo), PolytopeError> {
+    let rejected = match outcome {
+        Outcome::Volume(v) => {
+            return Ok((
+                v,
+                HullInfo {
+                    route: HullRoute::Triangulated,
+                    rejected: 0,
+                    worst_rejected_violation: 0.0,
+                    merge_rtol: 0.0,
+                },
+            ));
+        }
+        Outcome::Declined { checked } => usize::from(checked),
+        Outcome::NonFinite => {
+            for p in points {
+                for v in p.iter() {
+                    finite("point", *v)?;
+                }
+            }
+            0
+        }
+    };
+    if rejected == 0 {
+        // declined untried (flat or near-flat, or a size the kernel does not take): the flat
+        // decision of `hull`'s first attempt, without building the flat polytope
+        let (_, _, dim) = prepare(points, MERGE_STEPS[0]);
+        if dim < 3 {
+            let info = HullInfo {
+                route: HullRoute::Flat,
+                rejected: 0,
+                worst_rejected_violation: 0.0,
+                merge_rtol: MERGE_STEPS[0],
+            };
+            return Ok((0.0, info));
+        }
+    }
+    let (p, mut info) = hull(points)?;
+    info.rejected += rejected;
+    Ok((p.volume(), info))
 }
 
 impl Polytope {

@@ -26,10 +26,11 @@ mod quickhull;
 pub mod slice;
 pub mod sphere;
 pub mod sweep;
+mod tri_hull;
 pub mod zonotope;
 
 pub use analysis::{Analysis, analyze};
 pub use error::PolytopeError;
-pub use metrics::{Metric, evaluate};
+pub use metrics::{Metric, evaluate, evaluate_with};
 pub use polytope::{Facet, Halfspace, Polytope, Section};
 pub use slice::{BuildRoute, Method, ZeroMomentPolytope, zero_moment_polytope};

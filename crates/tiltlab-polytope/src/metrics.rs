@@ -7,9 +7,12 @@ use tiltlab_model::Platform;
 
 use crate::PolytopeError;
 use crate::hover::{extra_hovering_volume, hover_section, max_vertical_force};
+use crate::hull::VolumeCache;
 use crate::slice::{Method, zero_moment_polytope};
 use crate::sphere::{dome_volume, max_hover_tilt};
-use crate::zonotope::{unconstrained_polytope_hull, unconstrained_volume};
+use crate::zonotope::{
+    unconstrained_volume, unconstrained_volume_hull, unconstrained_volume_hull_cached,
+};
 
 /// A scalar Part I metric (SI units; see [`crate::Analysis`] for definitions).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -104,11 +107,25 @@ impl FromStr for Metric {
 /// the metrics need is built: V_F alone never builds F_B.
 ///
 /// # Errors
-/// As [`zero_moment_polytope`] / [`unconstrained_polytope_hull`].
+/// As [`zero_moment_polytope`] / [`unconstrained_volume_hull`].
 pub fn evaluate(
     platform: &Platform,
     method: Method,
     metrics: &[Metric],
+) -> Result<Vec<f64>, PolytopeError> {
+    evaluate_with(platform, method, metrics, None)
+}
+
+/// [`evaluate`] with a [`VolumeCache`] for V_F by [`Method::Hull`] (sweeps; see
+/// [`crate::sweep::sweep_blocks`]); `None` is [`evaluate`].
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_with(
+    platform: &Platform,
+    method: Method,
+    metrics: &[Metric],
+    mut cache: Option<&mut VolumeCache>,
 ) -> Result<Vec<f64>, PolytopeError> {
     let w = platform.weight();
     let fb = if metrics.iter().any(|m| m.needs_fb()) {
@@ -123,7 +140,10 @@ pub fn evaluate(
         let v = match (m, &fb) {
             (Metric::VF, _) => match method {
                 Method::Exact => unconstrained_volume(platform),
-                Method::Hull => unconstrained_polytope_hull(platform)?.0.volume(),
+                Method::Hull => match cache.as_deref_mut() {
+                    Some(c) => unconstrained_volume_hull_cached(platform, c)?.0,
+                    None => unconstrained_volume_hull(platform)?.0,
+                },
             },
             (_, None) => f64::NAN,
             (Metric::VFB, Some(p)) => p.volume(),

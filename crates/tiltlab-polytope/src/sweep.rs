@@ -1,7 +1,8 @@
 //! Parallel, deterministic sweeps over (α, β) grids.
 //!
 //! Cells are evaluated with rayon and collected in grid order, so the output does not depend on
-//! the number of threads (each cell is a pure function of its (α, β)). Row-major layout:
+//! the number of threads (each cell is a pure function of its (α, β); with [`sweep_blocks`], of
+//! its (α, β) and the earlier cells of its fixed block). Row-major layout:
 //! `index = i_beta · alphas.len() + i_alpha`. A progress callback receives the number of cells
 //! finished so far (called from worker threads, at most every `alphas.len()` cells).
 
@@ -81,6 +82,50 @@ where
         .collect()
 }
 
+/// Cells per block of [`sweep_blocks`].
+pub const SWEEP_BLOCK: usize = 256;
+
+/// As [`sweep`], with a per-block state: the cells, in grid order, are cut into blocks of
+/// [`SWEEP_BLOCK`] consecutive cells; the blocks run in parallel, each with a fresh state from
+/// `init` and its cells in order through `f(&mut state, α, β)`. A cell's result depends on its
+/// block's earlier cells only, and the blocks do not depend on the thread count: a state that
+/// changes results at the rounding level (a [`crate::hull::VolumeCache`]) still gives the
+/// same bits at any thread count.
+pub fn sweep_blocks<T, S, I, F>(
+    grid: &Grid,
+    init: I,
+    f: F,
+    progress: Option<&(dyn Fn(usize) + Sync)>,
+) -> Vec<T>
+where
+    T: Send,
+    I: Fn() -> S + Sync,
+    F: Fn(&mut S, f64, f64) -> T + Sync,
+{
+    let done = AtomicUsize::new(0);
+    let n = grid.len();
+    let blocks = n.div_ceil(SWEEP_BLOCK);
+    let per_block: Vec<Vec<T>> = (0..blocks)
+        .into_par_iter()
+        .map(|b| {
+            let mut state = init();
+            let cells = b * SWEEP_BLOCK..((b + 1) * SWEEP_BLOCK).min(n);
+            let len = cells.len();
+            let out: Vec<T> = cells
+                .map(|i| {
+                    let (a, be) = grid.cell(i);
+                    f(&mut state, a, be)
+                })
+                .collect();
+            if let Some(cb) = progress {
+                cb(done.fetch_add(len, Ordering::Relaxed) + len);
+            }
+            out
+        })
+        .collect();
+    per_block.into_iter().flatten().collect()
+}
+
 /// Largest rotor count of the allocation-free fast path.
 pub const FAST_MAX_ROTORS: usize = 16;
 
@@ -151,6 +196,43 @@ mod tests {
                 .zip(&two)
                 .all(|(x, y)| x.to_bits() == y.to_bits())
         );
+    }
+
+    /// V_F by the cached hull route in blocks: the same bits at 1, 2 and 3 threads, and the
+    /// exact formula's value to 1e−9.
+    #[test]
+    fn cached_hull_blocks_are_deterministic_across_thread_counts() {
+        use crate::hull::VolumeCache;
+        use crate::zonotope::{unconstrained_volume, unconstrained_volume_hull_cached};
+        // 600 cells: three blocks, the last one partial
+        let grid = Grid::from_degrees((0.0, 180.0, 30), (-90.0, 90.0, 20));
+        assert_eq!(grid.len().div_ceil(SWEEP_BLOCK), 3);
+        let f = |cache: &mut VolumeCache, a: f64, b: f64| {
+            let p = tiltlab_model::presets::hexarotor_table_2_1_params(a, b).expect("valid");
+            let v = unconstrained_volume_hull_cached(&p, cache).expect("hull").0;
+            (v, unconstrained_volume(&p))
+        };
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("pool")
+                .install(|| sweep_blocks(&grid, VolumeCache::new, f, None))
+        };
+        let one = run(1);
+        assert_eq!(one.len(), grid.len());
+        for (v, exact) in &one {
+            assert!((v - exact).abs() <= 1e-9 * exact.max(1.0), "{v} vs {exact}");
+        }
+        for threads in [2, 3] {
+            let other = run(threads);
+            assert!(
+                one.iter()
+                    .zip(&other)
+                    .all(|(x, y)| x.0.to_bits() == y.0.to_bits()),
+                "{threads} threads"
+            );
+        }
     }
 }
 

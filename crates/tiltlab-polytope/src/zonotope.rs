@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use tiltlab_model::Platform;
 
 use crate::PolytopeError;
-use crate::hull::{HullInfo, hull};
+use crate::hull::{HullInfo, VolumeCache, hull, hull_volume};
 use crate::polytope::{GEOM_RTOL, Halfspace, Polytope, dedupe};
 
 /// Exact zonotope volume `Σ_{i<j<k} |det(g_i, g_j, g_k)|` (N³ for force generators).
@@ -121,18 +121,22 @@ pub fn zonotope(generators: &[Vector3<f64>]) -> Result<Polytope, PolytopeError> 
     Polytope::from_vertices_and_halfspaces(&points, &halfspaces)
 }
 
-/// All `2^n` subset sums `Σ_{k∈S} g_k` (the hull route's input).
+/// All `2^n` subset sums `Σ_{k∈S} g_k` (the hull route's input), indexed by mask (bit k ↔
+/// generator k), at most 20 generators.
+///
+/// Built by doubling — `sums[m + 2^k] = sums[m] + g_k` for `m < 2^k` — one vector addition per
+/// sum. Each sum is accumulated in increasing generator order starting from its lowest
+/// generator, the same operations as `0 + Σ_{k∈S, increasing} g_k`, so the values are bit for
+/// bit those of the direct per-mask sum (a test checks this).
 pub fn subset_sums(generators: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
     let n = generators.len().min(20);
     let mut out = Vec::with_capacity(1 << n);
-    for mask in 0u32..(1u32 << n) {
-        let mut p = Vector3::zeros();
-        for (k, g) in generators.iter().take(n).enumerate() {
-            if mask & (1 << k) != 0 {
-                p += g;
-            }
+    out.push(Vector3::zeros());
+    for g in generators.iter().take(n) {
+        for m in 0..out.len() {
+            let s = out[m] + g;
+            out.push(s);
         }
-        out.push(p);
     }
     out
 }
@@ -161,6 +165,27 @@ pub fn unconstrained_polytope_hull(
     platform: &Platform,
 ) -> Result<(Polytope, HullInfo), PolytopeError> {
     hull(&subset_sums(&force_generators(platform)))
+}
+
+/// V_F by the hull route without building the polytope (N³): [`hull_volume`] of the 2ⁿ subset
+/// sums (the validated triangulated kernel, the full [`hull`] route where it declines).
+///
+/// # Errors
+/// As [`hull_volume`].
+pub fn unconstrained_volume_hull(platform: &Platform) -> Result<(f64, HullInfo), PolytopeError> {
+    hull_volume(&subset_sums(&force_generators(platform)))
+}
+
+/// [`unconstrained_volume_hull`] through a [`VolumeCache`] (sweeps: the previous cells'
+/// triangulations are tried first, each certified for the new points).
+///
+/// # Errors
+/// As [`hull_volume`].
+pub fn unconstrained_volume_hull_cached(
+    platform: &Platform,
+    cache: &mut VolumeCache,
+) -> Result<(f64, HullInfo), PolytopeError> {
+    cache.volume(&subset_sums(&force_generators(platform)))
 }
 
 /// V_F by the exact formula (N³).
@@ -195,6 +220,27 @@ mod tests {
             );
             assert!((h.volume() - formula).abs() < 1e-10 * formula, "{a} {b}");
             assert_eq!(exact.euler_characteristic(), 2);
+        }
+    }
+
+    #[test]
+    fn subset_sums_equal_the_direct_per_mask_sums_bit_for_bit() {
+        let gens: Vec<Vector3<f64>> = (0..7)
+            .map(|k| {
+                let t = k as f64;
+                Vector3::new((1.3 * t).sin() * 0.7, (2.1 * t).cos() * 1e3, 0.1 + t.sqrt())
+            })
+            .collect();
+        let sums = subset_sums(&gens);
+        assert_eq!(sums.len(), 128);
+        for (mask, s) in sums.iter().enumerate() {
+            let mut p = Vector3::zeros();
+            for (k, g) in gens.iter().enumerate() {
+                if mask & (1 << k) != 0 {
+                    p += g;
+                }
+            }
+            assert_eq!(*s, p, "mask {mask}");
         }
     }
 
