@@ -6,16 +6,13 @@
 use std::f64::consts::PI;
 
 use tiltlab_model::presets;
-use tiltlab_polytope::sweep::{Grid, local_maxima, star_unconstrained_volume, sweep};
+use tiltlab_polytope::sweep::{Grid, StarVolume, local_maxima, sweep};
 
 fn peaks(n: usize, cells: usize) -> Vec<(f64, f64, f64)> {
     let grid = Grid::from_degrees((0.0, 180.0, cells), (-90.0, 90.0, cells));
     let t = presets::TABLE_2_1_CF * presets::TABLE_2_1_UMAX;
-    let v = sweep(
-        &grid,
-        |a, b| star_unconstrained_volume(n, a, b, t).expect("valid"),
-        None,
-    );
+    let star = StarVolume::new(n, t).expect("valid");
+    let v = sweep(&grid, |a, b| star.volume(a, b).expect("valid"), None);
     local_maxima(&grid, &v, 2, 0.0, Some(PI))
         .iter()
         .map(|p| (p.alpha.to_degrees(), p.beta.to_degrees(), p.value))

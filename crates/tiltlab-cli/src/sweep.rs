@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, anyhow};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use tiltlab_polytope::hull::VolumeCache;
-use tiltlab_polytope::sweep::{Grid, star_unconstrained_volume, sweep_blocks};
+use tiltlab_polytope::sweep::{Grid, StarVolume, sweep_blocks};
 use tiltlab_polytope::{Method, Metric, evaluate_with};
 
 use crate::cli::SweepArgs;
@@ -40,13 +40,16 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let mut out = Output::create(&args.out)?;
 
     let fast = metrics.as_slice() == [Metric::VF] && method == Method::Exact && params.is_uniform();
-    let thrust_max = params.c_f * params.u_max;
-    let n = params.n_rotors;
+    let star = if fast {
+        Some(StarVolume::new(params.n_rotors, params.c_f * params.u_max)?)
+    } else {
+        None
+    };
     // V_F by the hull route reuses the previous cells' triangulations (each certified for the
     // new cell) within fixed blocks of cells, so the output is the same at any thread count
     let cell = |cache: &mut VolumeCache, a: f64, b: f64| -> Result<Vec<f64>> {
-        if fast {
-            Ok(vec![star_unconstrained_volume(n, a, b, thrust_max)?])
+        if let Some(star) = &star {
+            Ok(vec![star.volume(a, b)?])
         } else {
             let p = params.platform(a, b)?;
             Ok(evaluate_with(&p, method, metrics, Some(cache))?)

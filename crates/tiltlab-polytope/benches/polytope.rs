@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use tiltlab_model::platform::{cant_sign, rotor_axis};
 use tiltlab_model::presets::{self, TABLE_2_1_CF, TABLE_2_1_UMAX};
 use tiltlab_polytope::hull::{VolumeCache, hull, hull_volume, in_house_hull};
-use tiltlab_polytope::sweep::{Grid, star_unconstrained_volume, sweep, sweep_blocks};
+use tiltlab_polytope::sweep::{Grid, StarVolume, star_unconstrained_volume, sweep, sweep_blocks};
 use tiltlab_polytope::zonotope::{
     force_generators, subset_sums, unconstrained_polytope_hull, unconstrained_volume_hull,
     unconstrained_volume_hull_cached, zonotope, zonotope_volume,
@@ -52,6 +52,11 @@ fn exact_zonotope_volume(c: &mut Criterion) {
     g.throughput(Throughput::Elements(1));
     g.bench_function("star_unconstrained_volume_n6", |b| {
         b.iter(|| star_unconstrained_volume(6, black_box(ALPHA), black_box(BETA), THRUST_MAX))
+    });
+    // per cell of a sweep: the azimuths' sines and cosines computed once
+    let star = StarVolume::new(6, THRUST_MAX).expect("valid");
+    g.bench_function("star_volume_n6_per_cell", |b| {
+        b.iter(|| star.volume(black_box(ALPHA), black_box(BETA)))
     });
     let gens = hexarotor_generators(ALPHA, BETA);
     g.bench_function("zonotope_volume_6_generators", |b| {
@@ -150,17 +155,12 @@ fn fig_3_2_sweep(c: &mut Criterion) {
     g.sample_size(10);
     let grid = fig_3_2_grid(361);
     g.throughput(Throughput::Elements(grid.len() as u64));
+    let star = StarVolume::new(6, THRUST_MAX).expect("valid");
     for threads in [1, 2] {
         let pool = pool(threads);
         g.bench_function(format!("361x361_exact_{threads}_threads"), |b| {
             b.iter(|| {
-                pool.install(|| {
-                    sweep(
-                        &grid,
-                        |a, be| star_unconstrained_volume(6, a, be, THRUST_MAX).unwrap_or(f64::NAN),
-                        None,
-                    )
-                })
+                pool.install(|| sweep(&grid, |a, be| star.volume(a, be).unwrap_or(f64::NAN), None))
             })
         });
     }
@@ -177,7 +177,7 @@ fn fig_3_2_sweep(c: &mut Criterion) {
                             .into_par_iter()
                             .map(|i| {
                                 let (a, be) = grid.cell(i);
-                                star_unconstrained_volume(6, a, be, THRUST_MAX).unwrap_or(f64::NAN)
+                                star.volume(a, be).unwrap_or(f64::NAN)
                             })
                             .collect::<Vec<f64>>()
                     })

@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::Vector3;
 use rayon::prelude::*;
-use tiltlab_model::platform::{cant_sign, rotor_axis};
+use tiltlab_model::platform::cant_sign;
 
 use crate::PolytopeError;
 use crate::zonotope::zonotope_volume;
@@ -130,7 +130,8 @@ where
 pub const FAST_MAX_ROTORS: usize = 16;
 
 /// V_F of a uniform n-rotor star platform by the exact zonotope formula, allocation-free:
-/// generators `g_k = c_f ū z_Pk(α, β)` (N). `thrust_max = c_f ū` (N).
+/// generators `g_k = c_f ū z_Pk(α, β)` (N). `thrust_max = c_f ū` (N). For many cells, build one
+/// [`StarVolume`] (the arm azimuths' sines and cosines once) and call [`StarVolume::volume`].
 ///
 /// # Errors
 /// [`PolytopeError::OutOfRange`] if `n` ∉ 3..=16, [`PolytopeError::NonFinite`] for non-finite
@@ -141,27 +142,74 @@ pub fn star_unconstrained_volume(
     beta: f64,
     thrust_max: f64,
 ) -> Result<f64, PolytopeError> {
-    if !(3..=FAST_MAX_ROTORS).contains(&n) {
-        return Err(PolytopeError::OutOfRange {
-            field: "n_rotors",
-            value: n as f64,
-            expected: "3..=16",
-        });
+    StarVolume::new(n, thrust_max)?.volume(alpha, beta)
+}
+
+/// The exact V_F of uniform n-rotor star platforms (arm azimuths `k 2π/n`, cant `±α` by
+/// [`cant_sign`], dihedral `β`, thrust `c_f ū` per rotor) at any (α, β), allocation-free: the
+/// azimuths' sines and cosines are computed once here, and a cell costs three `sin_cos` (of α,
+/// −α, β) and the C(n, 3) triple products of `V_F = Σ_{i<j<k} |det(g_i, g_j, g_k)|` (§3.3). The
+/// generators are the same bits as [`rotor_axis`]'s (a test checks it), so the volumes are those
+/// of the platform route.
+#[derive(Debug, Clone, Copy)]
+pub struct StarVolume {
+    n: usize,
+    thrust_max: f64,
+    /// `(sin, cos)` of each arm azimuth.
+    azimuth: [(f64, f64); FAST_MAX_ROTORS],
+}
+
+impl StarVolume {
+    /// `n` rotors of thrust `thrust_max = c_f ū` (N) each.
+    ///
+    /// # Errors
+    /// [`PolytopeError::OutOfRange`] if `n` ∉ 3..=16, [`PolytopeError::NonFinite`] for a
+    /// non-finite `thrust_max`.
+    pub fn new(n: usize, thrust_max: f64) -> Result<Self, PolytopeError> {
+        if !(3..=FAST_MAX_ROTORS).contains(&n) {
+            return Err(PolytopeError::OutOfRange {
+                field: "n_rotors",
+                value: n as f64,
+                expected: "3..=16",
+            });
+        }
+        crate::error::finite("thrust_max", thrust_max)?;
+        let mut azimuth = [(0.0, 1.0); FAST_MAX_ROTORS];
+        for (k, sc) in azimuth.iter_mut().enumerate().take(n) {
+            *sc = (k as f64 * std::f64::consts::TAU / n as f64).sin_cos();
+        }
+        Ok(Self {
+            n,
+            thrust_max,
+            azimuth,
+        })
     }
-    crate::error::finite("alpha", alpha)?;
-    crate::error::finite("beta", beta)?;
-    crate::error::finite("thrust_max", thrust_max)?;
-    let mut g = [Vector3::zeros(); FAST_MAX_ROTORS];
-    for (k, gk) in g.iter_mut().enumerate().take(n) {
-        let az = k as f64 * std::f64::consts::TAU / n as f64;
-        *gk = rotor_axis(az, beta, cant_sign(k) * alpha) * thrust_max;
+
+    /// V_F (N³) at cant `alpha` and dihedral `beta` (rad).
+    ///
+    /// # Errors
+    /// [`PolytopeError::NonFinite`] for a non-finite angle.
+    pub fn volume(&self, alpha: f64, beta: f64) -> Result<f64, PolytopeError> {
+        crate::error::finite("alpha", alpha)?;
+        crate::error::finite("beta", beta)?;
+        // rotor_axis(az, β, ±α): R_z(az) R_y(β) R_x(±α) e₃, the same operations
+        let plus = alpha.sin_cos();
+        let minus = (-alpha).sin_cos();
+        let (sb, cb) = beta.sin_cos();
+        let mut g = [Vector3::zeros(); FAST_MAX_ROTORS];
+        for (k, (gk, &(sz, cz))) in g.iter_mut().zip(&self.azimuth).enumerate().take(self.n) {
+            let (sa, ca) = if cant_sign(k) > 0.0 { plus } else { minus };
+            let (x, y, z) = (sb * ca, -sa, cb * ca);
+            *gk = Vector3::new(cz * x - sz * y, sz * x + cz * y, z) * self.thrust_max;
+        }
+        Ok(zonotope_volume(&g[..self.n]))
     }
-    Ok(zonotope_volume(&g[..n]))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use tiltlab_model::platform::rotor_axis;
     use tiltlab_model::presets;
 
     #[test]
@@ -174,6 +222,40 @@ mod tests {
         }
         assert!(star_unconstrained_volume(2, 0.0, 0.0, 1.0).is_err());
         assert!(star_unconstrained_volume(6, f64::NAN, 0.0, 1.0).is_err());
+    }
+
+    /// The generators of `StarVolume` are `rotor_axis`'s bits: the volume equals
+    /// `zonotope_volume` of the `rotor_axis` generators exactly, for n = 3..=16 on a grid.
+    #[test]
+    fn star_volume_is_bit_identical_to_the_rotor_axis_route() {
+        for n in [3, 4, 6, 7, 8, 12, 16] {
+            let sv = StarVolume::new(n, 17.0).expect("valid");
+            for ia in 0..=24 {
+                for ib in 0..=12 {
+                    let (a, b) = (ia as f64 * 0.13 - 0.2, ib as f64 * 0.26 - 1.57);
+                    let g: Vec<Vector3<f64>> = (0..n)
+                        .map(|k| {
+                            let az = k as f64 * std::f64::consts::TAU / n as f64;
+                            rotor_axis(az, b, cant_sign(k) * a) * 17.0
+                        })
+                        .collect();
+                    let v = sv.volume(a, b).expect("finite");
+                    assert_eq!(
+                        v.to_bits(),
+                        zonotope_volume(&g).to_bits(),
+                        "n {n}, {a}, {b}"
+                    );
+                }
+            }
+        }
+        assert!(StarVolume::new(17, 1.0).is_err());
+        assert!(StarVolume::new(6, f64::INFINITY).is_err());
+        assert!(
+            StarVolume::new(6, 1.0)
+                .expect("valid")
+                .volume(0.0, f64::NAN)
+                .is_err()
+        );
     }
 
     #[test]

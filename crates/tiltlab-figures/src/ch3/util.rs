@@ -9,7 +9,9 @@ use tiltlab_model::Platform;
 use tiltlab_model::presets::{self, TABLE_2_1_CF, TABLE_2_1_UMAX};
 use tiltlab_polytope::Method;
 use tiltlab_polytope::metrics::{Metric, evaluate};
-use tiltlab_polytope::sweep::{Grid, Peak, local_maxima, star_unconstrained_volume, sweep};
+use tiltlab_polytope::sweep::{
+    Grid, Peak, StarVolume, local_maxima, star_unconstrained_volume, sweep,
+};
 
 use crate::FigureError;
 use crate::plot::{ContourOverlay, Heatmap, Marker, Mesh, Scene3d};
@@ -105,11 +107,13 @@ pub(crate) fn progress_fn<'a>(
 /// V_F of the uniform Table 2.1 star platform with `n_rotors` rotors on `g` (N³), by the exact
 /// allocation-free zonotope formula (NaN where it fails, which it does not for n ∈ 3..=16).
 pub(crate) fn vf_field(ctx: &Context<'_>, g: &DegGrid, n_rotors: usize, label: &str) -> Vec<f64> {
-    let t = thrust_max();
     let cb = progress_fn(ctx, label, g.len());
+    let Ok(star) = StarVolume::new(n_rotors, thrust_max()) else {
+        return vec![f64::NAN; g.len()];
+    };
     sweep(
         &g.grid,
-        |a, b| star_unconstrained_volume(n_rotors, a, b, t).unwrap_or(f64::NAN),
+        |a, b| star.volume(a, b).unwrap_or(f64::NAN),
         Some(&cb),
     )
 }
