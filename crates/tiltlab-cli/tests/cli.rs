@@ -318,6 +318,47 @@ fn sweep_is_identical_for_one_and_two_threads() {
     let _ = std::fs::remove_file(two);
 }
 
+/// `--method hull` V_F (certified hull volumes, triangulations reused within fixed blocks of
+/// cells): the same bytes at 1 and 2 threads over several blocks, and the exact formula's values
+/// to 1e−9.
+#[test]
+fn hull_sweep_is_identical_for_one_and_two_threads_and_matches_exact() {
+    let paths = [scratch("h1.csv"), scratch("h2.csv"), scratch("hx.csv")];
+    for (t, method, path) in [
+        ("1", "hull", &paths[0]),
+        ("2", "hull", &paths[1]),
+        ("2", "exact", &paths[2]),
+    ] {
+        ok(&[
+            "sweep",
+            "--alpha-deg",
+            "0:180:37",
+            "--beta-deg",
+            "-90:90:19",
+            "--metrics",
+            "v_f",
+            "--method",
+            method,
+            "--threads",
+            t,
+            "--out",
+            path.to_str().expect("UTF-8 path"),
+        ]);
+    }
+    let read = |p: &std::path::PathBuf| std::fs::read_to_string(p).expect("CSV");
+    let (one, two, exact) = (read(&paths[0]), read(&paths[1]), read(&paths[2]));
+    assert_eq!(one, two);
+    assert_eq!(one.lines().count(), 1 + 37 * 19);
+    for (h, e) in one.lines().zip(exact.lines()).skip(1) {
+        let v = |line: &str| line.rsplit(',').next().and_then(|x| x.parse::<f64>().ok());
+        let (vh, ve) = (v(h).expect("hull value"), v(e).expect("exact value"));
+        assert!((vh - ve).abs() <= 1e-9 * ve.max(64_267.0), "{h} vs {e}");
+    }
+    for p in paths {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
 #[test]
 fn obj_exports_a_closed_mesh() {
     let out = scratch("fb.obj");
