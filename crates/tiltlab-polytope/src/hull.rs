@@ -28,8 +28,12 @@
 //! every facet within `GEOM_RTOL · scale` (all points against all facet planes, a vectorised
 //! sweep over the points' structure of arrays). If the direct polytope fails either check, the
 //! same facets go through the builders of the parry attempt (the merged fan-triangle mesh, else
-//! the exact builder from the facet planes), each result held to the same two checks, before
-//! the route moves on to parry.
+//! the exact builder from the facet planes), each result held to the same two checks. If an
+//! input point was outside, the kernel runs once more with its visibility tolerance at the
+//! rounding level (1e−14 · scale, `HullScratch::compute_fine`: on near-flat sets with clustered
+//! points the usual 1e−11 can fold a sliver face) and that hull goes through the same checks,
+//! before the route moves on to parry. The kernel hulls every set this route calls 3-D (it
+//! declines only a simplex too thin for its predicates): flatness is decided once, here.
 //!
 //! **Volumes alone** ([`hull_volume`], what the sweeps' V_F by [`crate::Method::Hull`] uses) take
 //! a shorter first attempt: a triangulated boundary — a recently accepted triangulation from a
@@ -214,14 +218,41 @@ fn record(worst: &mut Option<f64>, w: f64) {
     *worst = Some(worst.map_or(w, |x| x.min(w)));
 }
 
+/// The in-house attempt: the plain kernel first; if its hull leaves an input point outside (the
+/// point test, not a topology failure), once more with the kernel's visibility tolerance at the
+/// rounding level ([`HullScratch::compute_fine`]: sliver faces next to nearly coplanar points
+/// fold without it), each result validated in full.
 fn in_house_with(
     s: &mut HullScratch,
     pts: &[Vector3<f64>],
     scale: f64,
     tol: f64,
 ) -> Result<Polytope, Option<f64>> {
-    match s.compute(pts) {
+    match in_house_pass(s, pts, scale, tol, false) {
+        Err(Some(first)) if first > tol => in_house_pass(s, pts, scale, tol, true)
+            .map_err(|w| Some(w.map_or(first, |w| w.min(first)))),
+        r => r,
+    }
+}
+
+/// One pass of [`in_house_with`]: the kernel (`fine`: [`HullScratch::compute_fine`]), then
+/// the builders.
+fn in_house_pass(
+    s: &mut HullScratch,
+    pts: &[Vector3<f64>],
+    scale: f64,
+    tol: f64,
+    fine: bool,
+) -> Result<Polytope, Option<f64>> {
+    let shape = if fine {
+        s.compute_fine(pts)
+    } else {
+        s.compute(pts)
+    };
+    match shape {
         Ok(Shape::Solid) => {}
+        // (the route has decided that the points are 3-D; the kernel only declines a simplex
+        // too thin for its predicates)
         Ok(Shape::Flat { .. }) | Err(_) => return Err(None),
     }
     let mut worst = None;

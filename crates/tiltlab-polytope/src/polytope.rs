@@ -352,7 +352,49 @@ pub(crate) fn affine_dim(points: &[Vector3<f64>], tol: f64) -> (usize, Option<Ve
     for p in points {
         off = off.max((p - p0).dot(&n).abs());
     }
-    if off > tol { (3, None) } else { (2, Some(n)) }
+    if off <= tol {
+        return (2, Some(n));
+    }
+    // The greedy plane through p0, p1, p2 need not be the thinnest: for a pancake its extent can
+    // exceed `tol` while the set's extent across its principal plane is below it (measured: a
+    // zero-moment polytope 9.5e−8 · scale thick called 3-D, on which every hull route failed).
+    // Flat means thinner than `tol` across *some* plane, so near the threshold the principal
+    // plane is tried too (the least-squares normal: the scatter matrix's smallest eigenvector,
+    // accurate to ~ε · λ_max / gap for such a well-separated eigenvalue).
+    if off <= PRINCIPAL_PLANE_FACTOR * tol
+        && let Some(np) = principal_normal(points)
+    {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in points {
+            let d = (p - p0).dot(&np);
+            lo = lo.min(d);
+            hi = hi.max(d);
+        }
+        if hi - lo <= tol {
+            return (2, Some(np));
+        }
+    }
+    (3, None)
+}
+
+/// [`affine_dim`] tries the principal plane only when the greedy plane's extent is below this
+/// many times the tolerance (near-flat sets; ordinary solids never pay for it).
+const PRINCIPAL_PLANE_FACTOR: f64 = 100.0;
+
+/// Unit normal of the least-squares plane of `points` (the eigenvector of the smallest
+/// eigenvalue of `Σ (p − c)(p − c)ᵀ`, c the centroid), `None` if it cannot be computed.
+fn principal_normal(points: &[Vector3<f64>]) -> Option<Vector3<f64>> {
+    let c = points.iter().sum::<Vector3<f64>>() / points.len().max(1) as f64;
+    let mut m = Matrix3::<f64>::zeros();
+    for p in points {
+        let d = p - c;
+        m += d * d.transpose();
+    }
+    let eig = m.try_symmetric_eigen(f64::EPSILON, 200)?;
+    let k = eig.eigenvalues.imin();
+    let n = eig.eigenvectors.column(k).into_owned();
+    let len = n.norm();
+    (len > 0.0 && len.is_finite()).then(|| n / len)
 }
 
 /// 2-D convex hull by gift wrapping (Jarvis march), counter-clockwise, collinear points dropped.
@@ -1159,8 +1201,10 @@ impl Polytope {
         }
     }
 
-    /// Whether `x` lies in the polytope within `tol` (solids: every facet inequality; flat
-    /// ones: distance to the vertex hull via the plane/segment tests).
+    /// Whether `x` lies in the polytope within `tol` (solids: every facet inequality; points
+    /// and segments: distance; flat polygons: the edge tests in the plane within `tol`, and
+    /// across the plane within `tol` of the slab of width [`FLAT_RTOL`] · scale through the
+    /// vertices — the thickness a flat polytope stands for, see the comment inside).
     pub fn contains(&self, x: &Vector3<f64>, tol: f64) -> bool {
         match self.dim {
             None => false,
@@ -1190,7 +1234,23 @@ impl Polytope {
                     return false;
                 }
                 let n = n.normalize();
-                if (x - self.vertices[0]).dot(&n).abs() > tol {
+                // A flat polytope stands for a set thinner than w = FLAT_RTOL · scale across its
+                // plane (it was stored flat for that), whose vertices lie within w of the plane,
+                // not on it; the points it dropped as not extreme in the plane (e.g. the origin
+                // of a near-flat F_B, 3.7e−6 N below its polygon's vertices) lie within w too.
+                // So across the plane x must be within `tol` of the widest slab of width w
+                // through the vertices' own heights [lo, hi], i.e. in [hi − w, lo + w] (testing
+                // against the plane through vertex 0 at `tol` alone rejected points of the set,
+                // e.g. mg·d of `max_hover_tilt`'s best direction on such an F_B).
+                let w = FLAT_RTOL * self.scale;
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for v in &self.vertices {
+                    let h = (v - self.vertices[0]).dot(&n);
+                    lo = lo.min(h);
+                    hi = hi.max(h);
+                }
+                let h = (x - self.vertices[0]).dot(&n);
+                if h < hi - w - tol || h > lo + w + tol {
                     return false;
                 }
                 let k = self.vertices.len();

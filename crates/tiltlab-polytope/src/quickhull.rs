@@ -7,10 +7,12 @@
 //! 1. **Scale and degeneracy.** `scale` = the largest coordinate magnitude (at least the spread).
 //!    Points are shifted to the centre of their bounding box. An initial simplex is grown from the
 //!    extreme points along the axes: the farthest pair, the point farthest from their line, the
-//!    point farthest from that plane. A step that gains less than
-//!    [`crate::polytope::FLAT_RTOL`] · scale means the set is lower-dimensional:
-//!    [`Shape::Flat`] with its affine dimension (0 for identical points or fewer than two), so
-//!    the caller can use the crate's flat handling ([`crate::polytope::Polytope`]'s flat values).
+//!    point farthest from that plane. A step that gains less than [`SIMPLEX_RTOL`] · scale
+//!    (too thin for the predicates) gives [`Shape::Flat`] with that affine dimension (0 for
+//!    identical points or fewer than two), so the caller can use the crate's flat handling
+//!    ([`crate::polytope::Polytope`]'s flat values). Whether a set is flat at
+//!    [`crate::polytope::FLAT_RTOL`] · scale is decided by the caller before (the hull route's
+//!    `affine_dim`), not here: the kernel hulls every set the route calls 3-D.
 //!    Non-finite coordinates are [`QuickhullError::NonFinite`].
 //! 2. **Quickhull.** Every point is put in the *outside set* of the first face it lies more than
 //!    ε = [`PLANE_RTOL`] · scale above (intrusive linked lists, no per-face allocation). Faces
@@ -32,8 +34,10 @@
 //!    the polygon is convex (no vertex more than the tolerance to the right of its predecessor
 //!    edge); otherwise its triangles stay separate facets. A polygon vertex on exactly two
 //!    facets and on the line through its neighbours (a point on an edge, not a vertex) is then
-//!    removed from both polygons. The facets' polygons (outward normals, counter-clockwise seen
-//!    from outside) are the output, as planes and vertex cycles ([`HullScratch::facet`]) or as
+//!    removed from both polygons; a triangle left with two vertices by that (a sliver whose third
+//!    vertex lay on its opposite edge, merged with neither neighbour) is no facet and is
+//!    removed, its neighbours then meeting along the remaining edge. The facets' polygons
+//!    (outward normals, counter-clockwise seen from outside) are the output, as planes and vertex cycles ([`HullScratch::facet`]) or as
 //!    a [`crate::polytope::Polytope`] built from them directly ([`HullScratch::polytope`]); the
 //!    fan triangulation is built only on request ([`HullScratch::triangles`], for the fallback
 //!    builders).
@@ -46,6 +50,11 @@
 //! - Coplanar merging and the edge-point test at [`COPLANAR_RTOL`] · scale = 1e−10 · scale:
 //!   merged facets are planar to a tenth of the validation tolerance.
 //! - Left-out points ([`SKIP_RTOL`]): at most 1e−10 · scale outside.
+//! - [`HullScratch::compute_fine`] runs the same algorithm with ε = [`FINE_PLANE_RTOL`] · scale
+//!   = 1e−14 · scale: with the usual ε a point up to ε above a horizon face can leave a sliver
+//!   cone face (height h ≪ length L) folded by ε, i.e. its plane tilted by ~ε/h, with points L
+//!   away ~ε·L/h outside it (1.7e−8 · scale measured on near-flat zero-moment polytopes). The
+//!   hull route uses it only for a hull the plain kernel produced and the point test rejected.
 //!
 //! # Validation contract
 //! Nothing here is returned to users unvalidated. The caller ([`crate::hull`]) first takes the
@@ -81,11 +90,23 @@
 use nalgebra::Vector3;
 
 use crate::PolytopeError;
-use crate::polytope::{BoundaryScratch, FLAT_RTOL, Facet, Polytope};
+use crate::polytope::{BoundaryScratch, Facet, Polytope};
 
 /// Relative visibility tolerance: a point counts as outside a face when its signed distance
 /// exceeds `PLANE_RTOL · scale`.
 pub(crate) const PLANE_RTOL: f64 = 1e-11;
+
+/// Relative height below which the initial simplex is degenerate for the kernel's predicates
+/// ([`Shape::Flat`]). Flatness at [`crate::polytope::FLAT_RTOL`] is the caller's decision
+/// (the hull route's `affine_dim`, before the kernel runs): a second, greedy estimate here (from
+/// axis-extreme points, with another scale) disagreed with it on sets just above that threshold
+/// and declared 3-D pancakes flat, so the route fell through to parry and brute force, which
+/// failed on them.
+pub(crate) const SIMPLEX_RTOL: f64 = 1e-10;
+
+/// Visibility tolerance of [`HullScratch::compute_fine`], relative to the scale: the rounding
+/// level of a signed distance (~1e−15 · scale) times ten.
+pub(crate) const FINE_PLANE_RTOL: f64 = 1e-14;
 
 /// Relative coplanarity tolerance of facet merging: neighbouring triangles merge when each one's
 /// far vertex lies within `COPLANAR_RTOL · scale` of the other's plane, and a merged facet is
@@ -133,8 +154,9 @@ fn norm2(a: P3) -> f64 {
 pub(crate) enum Shape {
     /// A full-dimensional hull: facets and triangles are available from the scratch.
     Solid,
-    /// The points span fewer than 3 dimensions (within `FLAT_RTOL · scale`): `dim` is their
-    /// affine dimension (0 also for an empty set). Nothing is computed; use the flat handling.
+    /// The points span fewer than 3 dimensions within `SIMPLEX_RTOL · scale` (the caller decides
+    /// flatness at `FLAT_RTOL`): `dim` is their affine dimension (0 also for an empty set).
+    /// Nothing is computed; use the flat handling.
     Flat {
         /// Affine dimension, 0..=2.
         dim: usize,
@@ -257,6 +279,32 @@ impl HullScratch {
     /// [`QuickhullError::NonFinite`], [`QuickhullError::TooMany`], or
     /// [`QuickhullError::Topology`] when rounding defeats the tolerance-based predicates.
     pub(crate) fn compute(&mut self, points: &[Vector3<f64>]) -> Result<Shape, QuickhullError> {
+        self.compute_with(points, false)
+    }
+
+    /// [`Self::compute`] with the visibility tolerance ε lowered to [`FINE_PLANE_RTOL`] · scale
+    /// (the rounding level). With the usual ε a point up to ε above a face on the horizon
+    /// leaves that face standing next to the new cone; where the cone face there is a sliver
+    /// (height h ≪ its length L, as on the rims of near-flat sets with clustered points) the
+    /// fold of ε tilts the sliver's plane by ~ε/h, and points L away end up ~ε·L/h outside it —
+    /// measured 1.7e−8 · scale (17 × the validation tolerance) on a zero-moment polytope
+    /// 1.5e−4 · scale thick. The hull route calls this only after the plain hull failed its
+    /// point test (more coplanar points become vertices, so more faces to merge).
+    ///
+    /// # Errors
+    /// As [`Self::compute`].
+    pub(crate) fn compute_fine(
+        &mut self,
+        points: &[Vector3<f64>],
+    ) -> Result<Shape, QuickhullError> {
+        self.compute_with(points, true)
+    }
+
+    fn compute_with(
+        &mut self,
+        points: &[Vector3<f64>],
+        fine: bool,
+    ) -> Result<Shape, QuickhullError> {
         self.solid = false;
         self.tris.clear();
         self.cyc.clear();
@@ -316,12 +364,12 @@ impl HullScratch {
         self.hz_start.clear();
         self.hz_start.resize(n, NONE);
         self.faces.clear();
-        let flat_tol = FLAT_RTOL * scale;
+        let flat_tol = SIMPLEX_RTOL * scale;
         let simplex = match self.initial_simplex(flat_tol) {
             Ok(s) => s,
             Err(dim) => return Ok(Shape::Flat { dim }),
         };
-        let eps = PLANE_RTOL * scale;
+        let eps = if fine { FINE_PLANE_RTOL } else { PLANE_RTOL } * scale;
         self.build_simplex(simplex)?;
         // initial outside sets
         for i in 0..n as u32 {
@@ -338,9 +386,22 @@ impl HullScratch {
                 }
             }
         }
-        // main loop: faces are appended, points only move to newer faces, so one pass suffices
         let max_faces = 8 * n + 16;
         let skip_tol = SKIP_RTOL * scale;
+        self.main_loop(eps, skip_tol, max_faces)?;
+        self.merge_facets(COPLANAR_RTOL * scale)?;
+        self.solid = true;
+        Ok(Shape::Solid)
+    }
+
+    /// The Quickhull main loop over the faces with non-empty outside sets (see the module docs).
+    fn main_loop(
+        &mut self,
+        eps: f64,
+        skip_tol: f64,
+        max_faces: usize,
+    ) -> Result<(), QuickhullError> {
+        // faces are appended, points only move to newer faces, so one pass suffices
         let mut fi = 0;
         while fi < self.faces.len() {
             let f = &self.faces[fi];
@@ -364,9 +425,7 @@ impl HullScratch {
                 });
             }
         }
-        self.merge_facets(COPLANAR_RTOL * scale)?;
-        self.solid = true;
-        Ok(Shape::Solid)
+        Ok(())
     }
 
     /// Four affinely independent points, or the affine dimension found.
@@ -938,21 +997,35 @@ impl HullScratch {
         }
         self.tmp_cyc.clear();
         self.tmp_starts.clear();
-        for w in self.cyc_start.windows(2) {
+        let mut kept_planes = 0;
+        for (f, w) in self.cyc_start.windows(2).enumerate() {
             let begin = self.tmp_cyc.len();
-            self.tmp_starts.push(begin as u32);
             for k in w[0]..w[1] {
                 let v = self.cyc[k as usize];
                 if self.vcount[v as usize] != DROP {
                     self.tmp_cyc.push(v);
                 }
             }
-            if self.tmp_cyc.len() - begin < 3 {
-                return Err(QuickhullError::Topology {
-                    stage: "facet collapsed to an edge",
-                });
+            match self.tmp_cyc.len() - begin {
+                // a sliver triangle whose third vertex lies on the edge of its other two (its
+                // plane, from a near-degenerate cross product, merged with neither neighbour):
+                // it has no area, so it is no facet; its two neighbours across the dropped
+                // vertex now meet along the remaining edge (the boundary check of every
+                // result confirms it)
+                2 => self.tmp_cyc.truncate(begin),
+                0 | 1 => {
+                    return Err(QuickhullError::Topology {
+                        stage: "facet collapsed to a point",
+                    });
+                }
+                _ => {
+                    self.tmp_starts.push(begin as u32);
+                    self.planes[kept_planes] = self.planes[f];
+                    kept_planes += 1;
+                }
             }
         }
+        self.planes.truncate(kept_planes);
         self.tmp_starts.push(self.tmp_cyc.len() as u32);
         std::mem::swap(&mut self.cyc_start, &mut self.tmp_starts);
         std::mem::swap(&mut self.cyc, &mut self.tmp_cyc);
@@ -1097,7 +1170,7 @@ mod tests {
 
     use super::*;
     use crate::hull::{HullRoute, brute_force_planes, hull, in_house_hull};
-    use crate::polytope::{GEOM_RTOL, MERGE_RTOL, Polytope};
+    use crate::polytope::{FLAT_RTOL, GEOM_RTOL, MERGE_RTOL, Polytope};
     use crate::zonotope::{force_generators, subset_sums, zonotope, zonotope_volume};
     use proptest::prelude::*;
     use proptest::test_runner::FileFailurePersistence;

@@ -12,12 +12,14 @@
 //! until fixed): near-degenerate zero-moment polytopes (β within ~1e-8…1e-2 rad of 0, or α near
 //! the rank-drop angles ≈ 85.5° / 175.5° for Table 2.1) made `zero_moment_polytope` return
 //! `HullFailed` and `Polytope::clip` return `Inconsistent`. Fixed so far: the kernel basis (B2),
-//! folded parry meshes accepted by `Polytope::from_triangles`, and the exact builder's vertex
-//! test dropping rim vertices of solids 1–2 × FLAT_RTOL thick. Still open: the hull route fails
-//! on near-flat point sets (thickness ~1e-7…1e-6 of the scale) with clusters of slice vertices
-//! ~1e-7…1e-6 · scale apart (n = 6, 7 with α ≈ π/2 or π and β ≈ 0 or ±π/2). Each property therefore runs twice: the
-//! default test *rejects* (skips) cases that hit exactly those two error variants, and its
-//! `*_strict` twin (`#[ignore]`d; run with `cargo test -- --ignored`) counts them as failures.
+//! folded parry meshes accepted by `Polytope::from_triangles`, the exact builder's vertex test
+//! dropping rim vertices of solids 1–2 × FLAT_RTOL thick, and the hull route on near-flat point
+//! sets with clustered points (the in-house kernel's own flatness test, sliver facets collapsed
+//! to an edge, folded sliver faces; `affine_dim` missing sets flat across their principal
+//! plane), and flat containment (see the last regression tests). Each property runs twice: the
+//! default test *rejects* (skips) cases that hit the known-bug error variants and degenerate
+//! inputs, and its `*_strict` twin counts them as failures; the twins that still fail are
+//! `#[ignore]`d with the reason (run with `cargo test -- --ignored`).
 //!
 //! Failure seeds are persisted to `tests/proptest-regressions/properties.txt` (committed; see the
 //! README there). proptest's default `SourceParallel` persistence looks for a `lib.rs`/`main.rs`
@@ -1109,8 +1111,9 @@ proptest! {
         prop_hull_volume_is_zonotope_formula(&s, Mode::SkipKnownBugs)?;
     }
 
+    /// (Passes for the CI seed, seeds 1–6 and unseeded since the hull-kernel fixes, see
+    /// `regression_near_flat_f_b_kernel_declared_flat` and the two after it.)
     #[test]
-    #[ignore = "fails: hull route HullFailed on near-flat F𝒰/F_B with clustered points (hull kernel; see module docs)"]
     fn hull_volume_is_zonotope_formula_strict(s in spec(3..=8, false, Overrides::Any)) {
         prop_hull_volume_is_zonotope_formula(&s, Mode::Strict)?;
     }
@@ -1122,7 +1125,12 @@ proptest! {
     }
 
     #[test]
-    #[ignore = "fails: hull route HullFailed on near-flat F𝒰/F_B with clustered points (hull kernel; see module docs)"]
+    /// FAILS (every seed, persisted case): n = 7, α = π − 6e−9, β = 0, dihedral overrides on rotors
+    /// 0 and 1: the exact zonotope route (`zonotope::zonotope`) drops generators shorter than
+    /// GEOM_RTOL · Σ‖g‖∞, so subset sums with them lie up to 1.4e−7 N outside F𝒰, 1.25 × the
+    /// polytope's own tolerance GEOM_RTOL · max‖v‖∞ (1.1e−7 N). The hull route is right here.
+    #[test]
+    #[ignore = "fails: exact zonotope route drops a generator shorter than its tolerance; subset sums 1.25 × tol outside F𝒰 (n = 7, α = π − 6e-9)"]
     fn vertices_satisfy_facets_and_euler_is_2_strict(s in spec(3..=8, false, Overrides::Any)) {
         prop_structure(&s, Mode::Strict)?;
     }
@@ -1134,7 +1142,6 @@ proptest! {
     }
 
     #[test]
-    #[ignore = "fails: hull route HullFailed on near-flat F_B with clustered slice vertices (n = 7, α = π/2 − 4e-8, β = 0; seed 2)"]
     fn hover_area_by_two_routes_strict(s in spec(6..=8, false, Overrides::Any), lambda in 0.02..0.98f64) {
         prop_hover_area_two_routes(&s, lambda, Mode::Strict)?;
     }
@@ -1150,7 +1157,11 @@ proptest! {
     }
 
     #[test]
-    #[ignore = "fails: hull route HullFailed on near-flat F𝒰/F_B with clustered points (hull kernel; see module docs)"]
+    /// FAILS (every seed, persisted case): n = 8, α = 2.956, β = 2.7e−12, rotor 1 canted
+    /// π − 6e−9: clipping the exact F𝒰 by a plane through an interior point leaves vertex 32
+    /// 2.2e−7 N outside facet 67 (tolerance 8.9e−8 N).
+    #[test]
+    #[ignore = "fails: clip of a near-degenerate exact F𝒰 leaves a vertex 2.4 × tol outside a facet (n = 8, α = 2.956, rotor cant π − 6e-9)"]
     fn clip_plus_complement_is_total_strict(
         s in spec(6..=8, false, Overrides::Any),
         seed in any::<u64>(),
@@ -1175,11 +1186,10 @@ proptest! {
     }
 
     /// 6c, strict. Bug B7 (n = 6, α = 0.0438, β = −2.82e-6: best_deg = 178.74° with ρ = 0) no
-    /// longer fails (`regression_max_hover_tilt_infeasible_direction`); passes for the CI seed
-    /// and seed 1. FAILS for seeds 2–6: n = 7, α = 0, β = 1.5707962245918858 (a near-flat F_B):
-    /// best direction at 89.99999° with mg·d outside F_B beyond 10 × its tolerance.
+    /// longer fails (`regression_max_hover_tilt_infeasible_direction`), nor the flat F_B of n = 7,
+    /// α = 0, β = π/2 − 1e−7 (mg·d "outside" by the flat containment test,
+    /// `regression_flat_f_b_best_tilt_direction_is_feasible`).
     #[test]
-    #[ignore = "fails: best tilt direction infeasible on a near-flat F_B (n = 7, α = 0, β = π/2 − 1e-7; seed 2)"]
     fn max_hover_tilt_direction_is_feasible_strict(s in spec(6..=8, false, Overrides::Any)) {
         prop_tilt_feasible(&s, Mode::Strict)?;
     }
@@ -1244,21 +1254,25 @@ proptest! {
     /// 8b, strict twin (relabelling). FAILS, e.g. n = 7, α = 0.390, β = −3.08e-6, rotor 4 with
     /// cant 0 and dihedral π/2 − 1.3e-4 (σ₃/σ₁ of M = 2.5e-5): V_FB = 509.78 vs 497.45 N³.
     #[test]
-    #[ignore = "fails: hull route HullFailed on near-flat F_B with clustered slice vertices (B2 itself fixed, see regression test)"]
     fn relabelling_rotors_changes_no_metric_strict(s in spec(3..=8, false, Overrides::Any), k in 1usize..8) {
         prop_relabel(&s, k, Mode::Strict)?;
     }
 
     /// 8, strict twin (rotation).
     #[test]
-    #[ignore = "fails: hull route HullFailed on near-flat F𝒰/F_B with clustered points (hull kernel; see module docs)"]
+    /// FAILS (every seed, persisted case): n = 4, α = π, β = π/2 exactly, rotor 1 with ℓ = 0.1,
+    /// c_f = 5e−4: F_B (kernel dimension 2 for both) is the segment 0 → (0, 68.1, 0) N for the
+    /// original and a 68 × 5 N quadrilateral for the platform rotated by π/2, i.e. the slice or
+    /// its kernel basis is decided by rounding at this exactly degenerate geometry (`slice.rs`);
+    /// `max_hover_tilt` also gives no direction on a segment (tilt_best_deg NaN vs 90°).
+    #[test]
+    #[ignore = "fails: F_B a segment vs a 68 x 5 N polygon for a rigid rotation at exactly α = π, β = π/2 (n = 4; slice rounding)"]
     fn rotation_changes_no_metric_strict(s in spec(3..=8, false, Overrides::NoKappa), k in 1usize..8) {
         prop_rotation(&s, k, Mode::Strict)?;
     }
 
     /// 6b, strict twin.
     #[test]
-    #[ignore = "fails: hull route HullFailed on near-flat F𝒰/F_B with clustered points (hull kernel; see module docs)"]
     fn ball_volume_bounded_and_monotone_strict(
         s in spec(6..=8, false, Overrides::Any),
         fractions in prop::array::uniform4(0.01..1.0f64),
@@ -1970,5 +1984,242 @@ fn regression_thin_f_b_rim_vertices_kept() {
             slack,
         )
         .unwrap();
+    }
+}
+
+/// F_B force points of `p` (the slice vertices mapped through F), as the hull route gets them.
+fn f_b_points(p: &Platform) -> Vec<Vector3<f64>> {
+    let f = p.force_matrix();
+    tiltlab_polytope::slice::box_slice_vertices(p)
+        .expect("small enumeration")
+        .iter()
+        .map(|u| (0..p.n_rotors()).map(|k| f.column(k) * u[k]).sum())
+        .collect()
+}
+
+/// The hull route failed on near-flat sets: the in-house Quickhull declared a set *flat* that
+/// the route had found 3-D (two greedy thickness estimates, one from axis-extreme points, one
+/// from the first point, with different scales, on a pancake 2.4e−7 · scale thick, just above
+/// FLAT_RTOL), so parry, rotated parry and brute force (306 near-duplicate planes, Euler 299) got
+/// it, and all failed: `HullFailed { max_violation: 7.5e−6 }` (strict rotation/relabelling
+/// twins). The kernel now declines only a simplex too thin for its own predicates; F_B is the
+/// validated in-house hull, with the volume of the independent kernel H-representation route.
+#[test]
+fn regression_near_flat_f_b_kernel_declared_flat() {
+    let p = Spec {
+        n: 6,
+        alpha: 1.5707962443213124,
+        beta: 0.17319821581408598,
+        arm: 0.3912961990819945,
+        c_f: 0.002277939151000238,
+        c_tau: 0.0,
+        u_max: 13462.28906741512,
+        mass: 9.514503507600764,
+        spin: SpinConvention::PrintedMatrix,
+        overrides: vec![],
+    }
+    .platform();
+    for method in [Method::Exact, Method::Hull] {
+        let zm = zero_moment_polytope(&p, method).expect("F_B is built");
+        let fb = &zm.polytope;
+        assert!(fb.is_solid(), "{method:?}: {fb:?}");
+        check_structure("near-flat F_B", fb).unwrap();
+        check_contains("near-flat F_B", fb, &f_b_points(&p), route_slack(&zm)).unwrap();
+        let slack = route_slack(&zm) * fb.surface_area() + volume_atol(fb);
+        close(
+            &format!("{method:?}: V_FB vs kernel H-rep"),
+            fb.volume(),
+            v_fb_from_kernel_hrep(&p),
+            1e-9,
+            slack,
+        )
+        .unwrap();
+    }
+}
+
+/// The in-house Quickhull gave up (`Topology { "facet collapsed to an edge" }`) on a needle-shaped
+/// F_B (length 1.3 N, cross-section ~4e−5 N, clustered slice vertices; α ≈ π, β = −1.564): a
+/// sliver triangle whose third vertex lies on its opposite edge merged with neither neighbour,
+/// and dropping that edge point left it with two vertices; every fallback failed too
+/// (`HullFailed`, strict hull-volume and structure twins). Such a facet is now removed (its
+/// neighbours meet along the remaining edge; the boundary check confirms it). The hull route's
+/// volume must match the exact builder's.
+#[test]
+fn regression_needle_f_b_sliver_facet_collapsed() {
+    let p = Spec {
+        n: 6,
+        alpha: 3.1415924071642665,
+        beta: -1.5642051694550279,
+        arm: 0.1,
+        c_f: 0.002277939151000238,
+        c_tau: 0.0,
+        u_max: 13462.28906741512,
+        mass: 9.514503507600764,
+        spin: SpinConvention::PrintedMatrix,
+        overrides: vec![],
+    }
+    .platform();
+    let exact = zero_moment_polytope(&p, Method::Exact).expect("exact F_B");
+    let zm = zero_moment_polytope(&p, Method::Hull).expect("hull F_B");
+    let fb = &zm.polytope;
+    assert!(fb.is_solid(), "{fb:?}");
+    check_structure("needle F_B", fb).unwrap();
+    check_contains("needle F_B", fb, &f_b_points(&p), route_slack(&zm)).unwrap();
+    let slack = route_slack(&zm) * fb.surface_area() + volume_atol(fb);
+    close(
+        "V_FB hull vs exact",
+        fb.volume(),
+        exact.polytope.volume(),
+        1e-9,
+        slack,
+    )
+    .unwrap();
+}
+
+/// The in-house Quickhull's mesh was folded on this pancake F_B (1.3e−5 · scale thick, n = 7,
+/// α ≈ π/2, rotor heights): a point within ε = 1e−11 · scale above a horizon face left that
+/// face standing next to a sliver cone face (height 7e−3 N, length 45 N), whose plane is then
+/// tilted by ~ε/h, so input points 45 N away were 3.5e−7 N (exactly computed) outside it, above
+/// the validation tolerance; parry and brute force failed as well (`HullFailed { 1.7e−3 }`,
+/// strict hover-area, ball and rotation twins). A rejected in-house hull is now retried with ε at
+/// the rounding level (`compute_fine`) and validated the same way.
+#[test]
+fn regression_pancake_f_b_folded_sliver() {
+    let p = Spec {
+        n: 7,
+        alpha: 1.5707851812878169,
+        beta: 0.0,
+        arm: 0.5297174467370754,
+        c_f: 0.003606677388476311,
+        c_tau: 0.0,
+        u_max: 6458.167648913777,
+        mass: 1.053479522014847,
+        spin: SpinConvention::PrintedMatrix,
+        overrides: vec![
+            (
+                3,
+                RotorOverride {
+                    height: Some(0.05011285440546532),
+                    ..RotorOverride::default()
+                },
+            ),
+            (
+                6,
+                RotorOverride {
+                    height: Some(-0.012225415007924297),
+                    ..RotorOverride::default()
+                },
+            ),
+        ],
+    }
+    .platform();
+    let pts = f_b_points(&p);
+    let zm = zero_moment_polytope(&p, Method::Hull).expect("F_B is built");
+    let fb = &zm.polytope;
+    assert!(fb.is_solid(), "{fb:?}");
+    check_structure("pancake F_B", fb).unwrap();
+    check_contains("pancake F_B", fb, &pts, route_slack(&zm)).unwrap();
+    // (n = 7: no kernel H-representation to compare with, and the exact builder takes this
+    // same hull route) every vertex is an input point
+    for v in fb.vertices() {
+        assert!(
+            pts.iter().any(|q| (q - v).amax() <= 1e-8 * fb.scale()),
+            "{v:?}"
+        );
+    }
+}
+
+/// `max_hover_tilt`'s best direction was reported infeasible on a near-flat F_B (n = 7, α = 0,
+/// β = π/2 − 1e−7, stored flat: its vertices within 4.4e−6 N of their plane, the origin — an
+/// input point, not a polygon vertex — 3.7e−6 N below them; scale 148 N): the best direction
+/// (89.99999°) is right, but `Polytope::contains` tested flat polygons against the plane through
+/// vertex 0 at the caller's tolerance (1.5e−6 N here), so mg·d, on the segment from the origin,
+/// was "outside" (strict tilt twin, seeds 2–6). A flat polytope stands for a set thinner than
+/// FLAT_RTOL · scale: across its plane, membership is now judged against that slab.
+#[test]
+fn regression_flat_f_b_best_tilt_direction_is_feasible() {
+    let p = Spec {
+        n: 7,
+        alpha: 0.0,
+        beta: 1.5707962245918858,
+        arm: 0.8906798280825288,
+        c_f: 0.003600952258457927,
+        c_tau: 0.00019857998503896798,
+        u_max: 21074.03967094437,
+        mass: 0.4143855760784939,
+        spin: SpinConvention::Text,
+        overrides: vec![(
+            5,
+            RotorOverride {
+                u_max: Some(2304.7853520063413),
+                ..RotorOverride::default()
+            },
+        )],
+    }
+    .platform();
+    let fb = zero_moment_polytope(&p, Method::Exact)
+        .expect("F_B")
+        .polytope;
+    assert_eq!(fb.dim(), Some(2), "{fb:?}");
+    let t = max_hover_tilt(&fb, p.weight());
+    let d = t.best_direction.expect("a feasible direction");
+    assert!(
+        fb.contains(&(d * p.weight()), 10.0 * fb.tolerance()),
+        "{t:?}"
+    );
+    // every input point of the flat F_B (the origin included) is in it
+    for x in f_b_points(&p) {
+        assert!(fb.contains(&x, fb.tolerance()), "{x:?}");
+    }
+}
+
+/// A zero-moment polytope 9.5e−8 · scale thick across its principal plane (n = 8, α = 2.749,
+/// β = −π/2 + 3.7e−8) was called 3-D by the route's flatness test — the greedy plane through
+/// the first point, the farthest one and the one farthest from their line has an extent above
+/// FLAT_RTOL · scale — so it went to the hulls, whose rim slivers (height ~4e−6 N, length ~40 N)
+/// no floating-point hull can place within GEOM_RTOL · scale: `HullFailed { 7.4e−4 }` (strict
+/// ball, clip, hover-area and tilt twins, seeds 5–6 and unseeded). `affine_dim` now also measures
+/// the extent across the least-squares plane when the greedy one is near the threshold: the set
+/// is flat (volume 0) by both routes.
+#[test]
+fn regression_f_b_flat_across_its_principal_plane() {
+    let p = Spec {
+        n: 8,
+        alpha: 2.7490974686093446,
+        beta: -1.5707962895497882,
+        arm: 0.21344942328977987,
+        c_f: 0.0008312923327399607,
+        c_tau: 7.345520301171702e-5,
+        u_max: 18268.88384805849,
+        mass: 6.4522576571188575,
+        spin: SpinConvention::PrintedMatrix,
+        overrides: vec![
+            (
+                0,
+                RotorOverride {
+                    c_f: Some(0.0006344196231742615),
+                    ..RotorOverride::default()
+                },
+            ),
+            (
+                2,
+                RotorOverride {
+                    u_max: Some(16056.515008681583),
+                    ..RotorOverride::default()
+                },
+            ),
+        ],
+    }
+    .platform();
+    let pts = f_b_points(&p);
+    for method in [Method::Exact, Method::Hull] {
+        let fb = zero_moment_polytope(&p, method)
+            .expect("F_B is a value")
+            .polytope;
+        assert_eq!(fb.dim(), Some(2), "{method:?}: {fb:?}");
+        assert_eq!(fb.volume(), 0.0);
+        for x in &pts {
+            assert!(fb.contains(x, fb.tolerance()), "{method:?}: {x:?}");
+        }
     }
 }
