@@ -20,6 +20,7 @@ pub mod error;
 pub mod hover;
 pub mod hull;
 pub mod metrics;
+mod p3;
 pub mod polytope;
 pub mod quadrature;
 mod quickhull;

@@ -90,6 +90,7 @@
 use nalgebra::Vector3;
 
 use crate::PolytopeError;
+use crate::p3::{P3, cross, dot, sub};
 use crate::polytope::{BoundaryScratch, Facet, Polytope};
 
 /// Relative visibility tolerance: a point counts as outside a face when its signed distance
@@ -122,27 +123,6 @@ pub(crate) const MAX_POINTS: usize = 1 << 24;
 
 /// "No index" marker.
 const NONE: u32 = u32::MAX;
-
-type P3 = [f64; 3];
-
-#[inline]
-fn sub(a: P3, b: P3) -> P3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-#[inline]
-fn cross(a: P3, b: P3) -> P3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-#[inline]
-fn dot(a: P3, b: P3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 
 #[inline]
 fn norm2(a: P3) -> f64 {

@@ -60,6 +60,7 @@
 
 use nalgebra::Vector3;
 
+use crate::p3::{P3, cross, dot, sub};
 use crate::polytope::{FLAT_RTOL, GEOM_RTOL};
 use crate::quickhull::PLANE_RTOL;
 
@@ -82,27 +83,6 @@ const LANES: usize = 4;
 
 /// Next edge index in a triangle.
 const NEXT: [usize; 3] = [1, 2, 0];
-
-type P3 = [f64; 3];
-
-#[inline]
-fn sub(a: P3, b: P3) -> P3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-#[inline]
-fn cross(a: P3, b: P3) -> P3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-#[inline]
-fn dot(a: P3, b: P3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 
 /// Result of [`TriHull::volume`].
 #[derive(Debug, Clone, Copy, PartialEq)]

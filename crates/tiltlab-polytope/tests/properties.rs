@@ -1018,27 +1018,7 @@ fn prop_rotation(s: &Spec, k: usize, mode: Mode) -> Result<(), TestCaseError> {
 ///     platform, so the same metrics: the algorithms do not depend on rotor order.
 fn prop_relabel(s: &Spec, k: usize, mode: Mode) -> Result<(), TestCaseError> {
     let p = s.platform();
-    let n = s.n;
-    let mut b = s.builder();
-    for i in 0..n {
-        let j = (i + k) % n;
-        let r = p.rotors()[j];
-        b = b.rotor_override(
-            i,
-            RotorOverride {
-                azimuth: Some(r.azimuth),
-                cant: Some(r.signed_cant(j) * cant_sign(i)),
-                dihedral: Some(r.dihedral),
-                arm_length: Some(r.arm_length),
-                height: Some(r.height),
-                c_f: Some(r.c_f),
-                c_tau: Some(r.c_tau),
-                kappa: Some(r.kappa),
-                u_max: Some(r.u_max),
-            },
-        );
-    }
-    let q = b.build().expect("valid");
+    let q = relabelled(s.builder(), &p, k);
     skip_ill_conditioned(&p, mode)?;
     skip_degenerate_fb(&[&p, &q], mode)?;
     let a = built(evaluate(&p, Method::Exact, &Metric::ALL), mode, "original")?;
