@@ -90,7 +90,7 @@
 use nalgebra::Vector3;
 
 use crate::PolytopeError;
-use crate::p3::{P3, cross, dot, sub};
+use crate::p3::{P3, cross, dot, initial_simplex, norm2, sub};
 use crate::polytope::{BoundaryScratch, Facet, Polytope};
 
 /// Relative visibility tolerance: a point counts as outside a face when its signed distance
@@ -123,11 +123,6 @@ pub(crate) const MAX_POINTS: usize = 1 << 24;
 
 /// "No index" marker.
 const NONE: u32 = u32::MAX;
-
-#[inline]
-fn norm2(a: P3) -> f64 {
-    dot(a, a)
-}
 
 /// Outcome of [`HullScratch::compute`] on finite input.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -345,7 +340,7 @@ impl HullScratch {
         self.hz_start.resize(n, NONE);
         self.faces.clear();
         let flat_tol = SIMPLEX_RTOL * scale;
-        let simplex = match self.initial_simplex(flat_tol) {
+        let simplex = match initial_simplex(&self.p, flat_tol) {
             Ok(s) => s,
             Err(dim) => return Ok(Shape::Flat { dim }),
         };
@@ -406,67 +401,6 @@ impl HullScratch {
             }
         }
         Ok(())
-    }
-
-    /// Four affinely independent points, or the affine dimension found.
-    fn initial_simplex(&self, flat_tol: f64) -> Result<[u32; 4], usize> {
-        let p = &self.p;
-        let mut ext = [0u32; 6];
-        let (mut lo, mut hi) = (p[0], p[0]);
-        for (i, q) in p.iter().enumerate() {
-            for k in 0..3 {
-                if q[k] < lo[k] {
-                    lo[k] = q[k];
-                    ext[2 * k] = i as u32;
-                }
-                if q[k] > hi[k] {
-                    hi[k] = q[k];
-                    ext[2 * k + 1] = i as u32;
-                }
-            }
-        }
-        let (mut i0, mut i1, mut best) = (0u32, 0u32, -1.0);
-        for a in 0..6 {
-            for b in (a + 1)..6 {
-                let d = norm2(sub(p[ext[a] as usize], p[ext[b] as usize]));
-                if d > best {
-                    best = d;
-                    i0 = ext[a];
-                    i1 = ext[b];
-                }
-            }
-        }
-        if best.sqrt() <= flat_tol {
-            return Err(0);
-        }
-        let a = p[i0 as usize];
-        let dir = sub(p[i1 as usize], a);
-        let dlen = norm2(dir).sqrt();
-        let (mut i2, mut best) = (0u32, -1.0);
-        for (i, q) in p.iter().enumerate() {
-            let d = norm2(cross(sub(*q, a), dir));
-            if d > best {
-                best = d;
-                i2 = i as u32;
-            }
-        }
-        if best.sqrt() / dlen <= flat_tol {
-            return Err(1);
-        }
-        let nrm = cross(dir, sub(p[i2 as usize], a));
-        let nlen = norm2(nrm).sqrt();
-        let (mut i3, mut best) = (0u32, -1.0);
-        for (i, q) in p.iter().enumerate() {
-            let d = dot(sub(*q, a), nrm).abs();
-            if d > best {
-                best = d;
-                i3 = i as u32;
-            }
-        }
-        if best / nlen <= flat_tol {
-            return Err(2);
-        }
-        Ok([i0, i1, i2, i3])
     }
 
     /// Plane of the triangle `(a, b, c)` (counter-clockwise seen from the side the normal points

@@ -60,7 +60,7 @@
 
 use nalgebra::Vector3;
 
-use crate::p3::{P3, cross, dot, sub};
+use crate::p3::{P3, cross, dot, initial_simplex, sub};
 use crate::polytope::{FLAT_RTOL, GEOM_RTOL};
 use crate::quickhull::PLANE_RTOL;
 
@@ -237,7 +237,7 @@ impl TriHull {
             }
         }
         // else a fresh hull, certified the same way (its buffer: the evicted entry's)
-        let Some(simplex) = self.initial_simplex(FLAT_MARGIN * FLAT_RTOL * scale) else {
+        let Ok(simplex) = initial_simplex(&self.pts, FLAT_MARGIN * FLAT_RTOL * scale) else {
             return NOT_TAKEN;
         };
         let mut tris = if cached && self.cache.len() >= CACHE_SIZE {
@@ -264,66 +264,6 @@ impl TriHull {
                 Outcome::Declined { checked: true }
             }
         }
-    }
-
-    /// Four points spanning a tetrahedron at least `min_height` thick, from the axis-extreme
-    /// points (farthest pair, farthest from their line, farthest from their plane), else `None`.
-    fn initial_simplex(&self, min_height: f64) -> Option<[u32; 4]> {
-        let p = &self.pts;
-        let mut ext = [0u32; 6];
-        let (mut lo, mut hi) = (*p.first()?, *p.first()?);
-        for (i, q) in p.iter().enumerate() {
-            for k in 0..3 {
-                if q[k] < lo[k] {
-                    lo[k] = q[k];
-                    ext[2 * k] = i as u32;
-                }
-                if q[k] > hi[k] {
-                    hi[k] = q[k];
-                    ext[2 * k + 1] = i as u32;
-                }
-            }
-        }
-        let (mut i0, mut i1, mut best) = (0u32, 0u32, -1.0);
-        for a in 0..6 {
-            for b in (a + 1)..6 {
-                let d = sub(p[ext[a] as usize], p[ext[b] as usize]);
-                let d = dot(d, d);
-                if d > best {
-                    (best, i0, i1) = (d, ext[a], ext[b]);
-                }
-            }
-        }
-        if best.sqrt() <= min_height {
-            return None;
-        }
-        let a = p[i0 as usize];
-        let dir = sub(p[i1 as usize], a);
-        let dlen = dot(dir, dir).sqrt();
-        let (mut i2, mut best) = (0u32, -1.0);
-        for (i, q) in p.iter().enumerate() {
-            let c = cross(sub(*q, a), dir);
-            let d = dot(c, c);
-            if d > best {
-                (best, i2) = (d, i as u32);
-            }
-        }
-        if best.sqrt() / dlen <= min_height {
-            return None;
-        }
-        let nrm = cross(dir, sub(p[i2 as usize], a));
-        let nlen = dot(nrm, nrm).sqrt();
-        let (mut i3, mut best) = (0u32, -1.0);
-        for (i, q) in p.iter().enumerate() {
-            let d = dot(sub(*q, a), nrm).abs();
-            if d > best {
-                (best, i3) = (d, i as u32);
-            }
-        }
-        if best / nlen <= min_height {
-            return None;
-        }
-        Some([i0, i1, i2, i3])
     }
 
     /// Normal `n` of the triangle `(a, b, c)` (counter-clockwise about it; the cross product of
