@@ -148,9 +148,9 @@ pub fn star_unconstrained_volume(
 /// The exact V_F of uniform n-rotor star platforms (arm azimuths `k 2π/n`, cant `±α` by
 /// [`cant_sign`], dihedral `β`, thrust `c_f ū` per rotor) at any (α, β), allocation-free: the
 /// azimuths' sines and cosines are computed once here, and a cell costs three `sin_cos` (of α,
-/// −α, β) and the C(n, 3) triple products of `V_F = Σ_{i<j<k} |det(g_i, g_j, g_k)|` (§3.3). The
-/// generators are the same bits as [`rotor_axis`]'s (a test checks it), so the volumes are those
-/// of the platform route.
+/// −α, β) and the C(n, 3) triple products of `V_F = Σ_{i<j<k} |det(g_i, g_j, g_k)|` (§3.3).
+/// The generators are the same bits as [`tiltlab_model::platform::rotor_axis`]'s (a test checks
+/// it), so the volumes are those of the platform route.
 #[derive(Debug, Clone, Copy)]
 pub struct StarVolume {
     n: usize,
