@@ -511,7 +511,7 @@ pub fn hull_volume(points: &[Vector3<f64>]) -> Result<(f64, HullInfo), PolytopeE
 /// [`hull_volume`] for a sequence of similar point sets (the cells of a sweep): the last few
 /// accepted triangulations are kept and tried first, each **certified from scratch** for the
 /// new points exactly as a freshly built one (a triangulation that does not fit is rejected,
-/// never trusted), so a volume costs ≈ 1.6 µs instead of ≈ 8 µs when the hull's combinatorics
+/// never trusted), so a volume costs ≈ 1.6 µs instead of ≈ 10–12 µs when the hull's combinatorics
 /// did not change (a hexarotor's 64 subset sums; `cargo bench -p tiltlab-polytope --bench
 /// polytope -- hull_zonotope`).
 ///
