@@ -1881,6 +1881,14 @@ fn v_fb_from_kernel_hrep(p: &Platform) -> f64 {
     det_h * tiltlab_polytope::polytope::hrep_volume(&hs, radius)
 }
 
+/// `zm`'s volume equals `reference` (N³) to 1e−9 relative, within the route's slack (merge
+/// distance × surface area, plus the volume tolerance).
+fn assert_volume_within_route_slack(label: &str, zm: &ZeroMomentPolytope, reference: f64) {
+    let fb = &zm.polytope;
+    let slack = route_slack(zm) * fb.surface_area() + volume_atol(fb);
+    close(label, fb.volume(), reference, 1e-9, slack).unwrap();
+}
+
 /// Bug B2: near a rank drop of M (Table 2.1 parameters, α = π − α* + 1e−7 with
 /// `cot α* = c_τ/(c_f ℓ)` or `tan α* = c_τ/(c_f ℓ)`, σ₃/σ₁ ≈ 8e−8) V_FB depended on the rotor
 /// order: 696.53 N³ for five labellings and 792.13 N³ for one (β = 1e−3, printed convention);
@@ -1913,16 +1921,11 @@ fn regression_relabelling_changes_v_fb_near_a_rank_drop() {
         for k in 0..6 {
             let q = relabelled(base(), &p, k);
             let zm = zero_moment_polytope(&q, Method::Exact).expect("F_B is built");
-            let fb = &zm.polytope;
-            let slack = route_slack(&zm) * fb.surface_area() + volume_atol(fb);
-            close(
+            assert_volume_within_route_slack(
                 &format!("{spin:?}, relabelled by {k}: V_FB vs kernel H-rep"),
-                fb.volume(),
+                &zm,
                 v_fb_from_kernel_hrep(&q),
-                1e-9,
-                slack,
-            )
-            .unwrap();
+            );
         }
     }
 }
@@ -1955,15 +1958,11 @@ fn regression_thin_f_b_rim_vertices_kept() {
             "{method:?}: {fb:?}"
         );
         check_structure("thin F_B", fb).unwrap();
-        let slack = route_slack(&zm) * fb.surface_area() + volume_atol(fb);
-        close(
+        assert_volume_within_route_slack(
             &format!("{method:?}: V_FB vs kernel H-rep"),
-            fb.volume(),
+            &zm,
             v_fb_from_kernel_hrep(&p),
-            1e-9,
-            slack,
-        )
-        .unwrap();
+        );
     }
 }
 
@@ -2005,15 +2004,11 @@ fn regression_near_flat_f_b_kernel_declared_flat() {
         assert!(fb.is_solid(), "{method:?}: {fb:?}");
         check_structure("near-flat F_B", fb).unwrap();
         check_contains("near-flat F_B", fb, &f_b_points(&p), route_slack(&zm)).unwrap();
-        let slack = route_slack(&zm) * fb.surface_area() + volume_atol(fb);
-        close(
+        assert_volume_within_route_slack(
             &format!("{method:?}: V_FB vs kernel H-rep"),
-            fb.volume(),
+            &zm,
             v_fb_from_kernel_hrep(&p),
-            1e-9,
-            slack,
-        )
-        .unwrap();
+        );
     }
 }
 
@@ -2045,15 +2040,7 @@ fn regression_needle_f_b_sliver_facet_collapsed() {
     assert!(fb.is_solid(), "{fb:?}");
     check_structure("needle F_B", fb).unwrap();
     check_contains("needle F_B", fb, &f_b_points(&p), route_slack(&zm)).unwrap();
-    let slack = route_slack(&zm) * fb.surface_area() + volume_atol(fb);
-    close(
-        "V_FB hull vs exact",
-        fb.volume(),
-        exact.polytope.volume(),
-        1e-9,
-        slack,
-    )
-    .unwrap();
+    assert_volume_within_route_slack("V_FB hull vs exact", &zm, exact.polytope.volume());
 }
 
 /// The in-house Quickhull's mesh was folded on this pancake F_B (1.3e−5 · scale thick, n = 7,
