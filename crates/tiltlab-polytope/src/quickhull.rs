@@ -184,6 +184,28 @@ struct Face {
     mark: u32,
 }
 
+impl Face {
+    /// A live face with an empty outside set: vertices, neighbours and their edge indices, and
+    /// its plane `(unit normal, offset, twice the area)`.
+    #[inline]
+    fn new(v: [u32; 3], adj: [u32; 3], adj_e: [u8; 3], plane: (P3, f64, f64)) -> Self {
+        let (n, off, area2) = plane;
+        Face {
+            v,
+            adj,
+            adj_e,
+            n,
+            off,
+            area2,
+            head: NONE,
+            far: NONE,
+            far_d: 0.0,
+            alive: true,
+            mark: 0,
+        }
+    }
+}
+
 /// A horizon edge `a → b` (as in the visible face), the non-visible face `g` across it and the
 /// index of that edge in `g`.
 #[derive(Debug, Clone, Copy)]
@@ -451,19 +473,8 @@ impl HullScratch {
             });
         }
         let id = self.faces.len() as u32;
-        self.faces.push(Face {
-            v,
-            adj: [NONE; 3],
-            adj_e: [0; 3],
-            n,
-            off,
-            area2,
-            head: NONE,
-            far: NONE,
-            far_d: 0.0,
-            alive: true,
-            mark: 0,
-        });
+        self.faces
+            .push(Face::new(v, [NONE; 3], [0; 3], (n, off, area2)));
         Ok(id)
     }
 
@@ -633,19 +644,12 @@ impl HullScratch {
                 self.faces.truncate(base);
                 return bad("zero-area face");
             }
-            self.faces.push(Face {
-                v: [h.a, h.b, eye],
-                adj: [h.g, NONE, NONE],
-                adj_e: [h.j, 0, 0],
-                n,
-                off,
-                area2,
-                head: NONE,
-                far: NONE,
-                far_d: 0.0,
-                alive: true,
-                mark: 0,
-            });
+            self.faces.push(Face::new(
+                [h.a, h.b, eye],
+                [h.g, NONE, NONE],
+                [h.j, 0, 0],
+                (n, off, area2),
+            ));
         }
         let new_faces = base as u32..self.faces.len() as u32;
         for (k, nf) in new_faces.clone().enumerate() {
