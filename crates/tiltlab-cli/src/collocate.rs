@@ -5,7 +5,7 @@
 //!   support radius 10, ρ = 0.9, C = I, initial nodes on a 7×7 grid, certificate samples on a
 //!   21×21 grid; the collocated S(y) is compared with the exact constant (Stein) metric M,
 //!   A ᵀ M A − ρ² M = −ρ² C, by the relative error max_y ‖S(y) − M‖_F / ‖M‖_F.
-//! - `nonlinear`: the Fig B.1 run ([`fig_b1_setup`]): [`tiltlab_contraction::collocation::SineQuadraticMap`],
+//! - `nonlinear`: the Fig B.1 run ([`fig_b1_setup`]): [`tiltlab_collocation::SineQuadraticMap`],
 //!   support radius 2, ρ = 0.9, 5×5 initial nodes, 41×41 samples, 4 nodes per step, 8 steps.
 //!
 //! Both refine with the residual cost, 4 nodes per step for 8 steps, capped at `--max-points`.
@@ -14,9 +14,9 @@ use std::io::Write;
 
 use anyhow::{Result, bail};
 use serde_json::{Value, json};
-use tiltlab_contraction::collocation::{
-    BoxDomain, CollocatedMetric, CollocationProblem, DiscreteMap, LinearMap, RefinementOutcome,
-    RefinementParams, SolverSettings, Wendland, fig_b1_setup, refine,
+use tiltlab_collocation::{
+    BoxDomain, CollocatedMetric, CollocationProblem, CollocationSettings, DiscreteMap, LinearMap,
+    RefinementOutcome, RefinementParams, Wendland, fig_b1_setup, refine,
 };
 
 use crate::cli::{CollocateArgs, CollocateMap};
@@ -94,8 +94,12 @@ pub fn run(args: &CollocateArgs) -> Result<()> {
                 ..RefinementParams::for_spacing(4.0 / 6.0)
             };
             let params = capped(params, initial.len(), args.max_points)?;
-            let metric =
-                CollocatedMetric::build(map.clone(), problem, &initial, SolverSettings::default())?;
+            let metric = CollocatedMetric::build(
+                map.clone(),
+                problem,
+                &initial,
+                CollocationSettings::default(),
+            )?;
             // S is recorded at every sample, so the error against M is per step.
             let outcome = refine(metric, &samples, &samples, &params)?;
             let exact_norm = exact.norm();
@@ -154,7 +158,7 @@ pub fn run(args: &CollocateArgs) -> Result<()> {
                 "settings".into(),
                 json!({
                     "rho": rho,
-                    "support_radius": tiltlab_contraction::collocation::fig_b1::FIG_B1_SUPPORT_RADIUS,
+                    "support_radius": tiltlab_collocation::fig_b1::FIG_B1_SUPPORT_RADIUS,
                     "domain": [[-2.0, 2.0], [-2.0, 2.0]],
                     "initial_grid": 5,
                     "sample_grid": 41,

@@ -1,6 +1,6 @@
 //! # tiltlab-contraction
 //!
-//! Contraction theory of thesis Ch. 5 and App. B (see `contraction-notes.md`):
+//! Contraction theory of thesis Ch. 5 (see `contraction-notes.md`):
 //!
 //! - [`system`] — control-affine systems ẋ = f(x, t) + g(x, t) u, y = h(x), with Jacobians;
 //! - [`lorenz`] — the Lorenz system (5.34) preset;
@@ -9,8 +9,6 @@
 //! - [`controllers`] — synchronisation (5.13), adaptive (5.20), output feedback (5.37);
 //! - [`learned`] — the learned Lorenz controllers of §5.4.5 (metric and controller networks
 //!   trained, closed loops run with them, their certificate);
-//! - [`collocation`] — meshless Wendland-RBF collocation of discrete-time contraction metrics
-//!   (App. B).
 //! - [`nn`] — neural-network metrics and controllers (§5.4.4): hand-written MLP with exact
 //!   JVPs, metric loss (5.52)–(5.53) with learnable ρ, λ, ε, p̲, controller loss (5.54),
 //!   Adam/AdamW, seeded training, JSON weights.
@@ -18,10 +16,12 @@
 //!   the convex route: Clarabel SDPs for a constant metric in straightening coordinates
 //!   satisfying (5.14a) at sampled points, and the Lyapunov LMI.
 //!
+//! The meshless collocation of discrete-time metrics (App. B) is the crate
+//! `tiltlab-collocation`.
+//!
 //! No IO, no plotting.
 
 pub mod certificate;
-pub mod collocation;
 pub mod controllers;
 pub mod learned;
 pub mod lorenz;

@@ -35,9 +35,12 @@ pub enum FigureError {
     /// A closed-loop scenario was rejected or failed to run.
     #[error(transparent)]
     Scenario(#[from] tiltlab_scenario::ScenarioError),
-    /// A contraction computation (Ch. 5 / App. B) was rejected or failed.
+    /// A contraction computation (Ch. 5) was rejected or failed.
     #[error(transparent)]
     Contraction(#[from] tiltlab_contraction::ContractionError),
+    /// A collocation computation (App. B) was rejected or failed.
+    #[error(transparent)]
+    Collocation(#[from] tiltlab_collocation::CollocationError),
     /// Saving learned networks failed.
     #[error("learned networks: {0}")]
     Format(#[from] tiltlab_contraction::nn::FormatError),

@@ -3,10 +3,8 @@
 
 use nalgebra::{DMatrix, DVector};
 use serde_json::json;
-use tiltlab_contraction::collocation::fig_b1::{FIG_B1_RHO, FIG_B1_SUPPORT_RADIUS, margin_table};
-use tiltlab_contraction::collocation::{
-    CollocatedMetric, RefinementStep, fig_b1_setup, metric_ellipse, refine,
-};
+use tiltlab_collocation::fig_b1::{FIG_B1_RHO, FIG_B1_SUPPORT_RADIUS, margin_table};
+use tiltlab_collocation::{CollocatedMetric, RefinementStep, fig_b1_setup, metric_ellipse, refine};
 
 use super::util::sig3;
 use crate::FigureError;
@@ -66,8 +64,8 @@ pub(crate) fn fig_b_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     let outcome = refine(metric, &setup.samples, &setup.frame_points, &setup.params)?;
     let steps = &outcome.steps;
     let (Some(first), Some(last)) = (steps.first(), steps.last()) else {
-        return Err(FigureError::Contraction(
-            tiltlab_contraction::ContractionError::Dimension {
+        return Err(FigureError::Collocation(
+            tiltlab_collocation::CollocationError::Dimension {
                 what: "refinement steps (at least one)",
                 expected: 1,
                 got: 0,

@@ -36,7 +36,7 @@
 //! - **Certificate** (`fig-5-1/certificate.json`): every condition of Ch. 5 for the analytic
 //!   metric on a 31³ grid of x₁ ∈ [−25, 25], x₂ ∈ [−35, 35], x₃ ∈ [−5, 55] (name, margin,
 //!   location, holds), plus the smallest certifying ρ on that grid.
-//! - **Fig B.1**: the refinement of `tiltlab_contraction::collocation::fig_b1` (our system and
+//! - **Fig B.1**: the refinement of `tiltlab_collocation::fig_b1` (our system and
 //!   settings; the thesis gives none), 9 frames (5 × 5 start, 4 nodes per step, 8 steps); one
 //!   ellipse level r for every frame, set so that the final frame's largest semi-axis is 0.45 of
 //!   the 0.4 frame spacing.

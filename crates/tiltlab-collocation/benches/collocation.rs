@@ -14,9 +14,9 @@ use std::hint::black_box;
 
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
-use tiltlab_contraction::ContractionError;
-use tiltlab_contraction::collocation::{
-    CollocatedMetric, CollocationProblem, SineQuadraticMap, SolverSettings, Wendland,
+use tiltlab_collocation::CollocationError;
+use tiltlab_collocation::{
+    CollocatedMetric, CollocationProblem, CollocationSettings, SineQuadraticMap, Wendland,
 };
 
 struct Case {
@@ -26,7 +26,7 @@ struct Case {
     new_nodes: Vec<DVector<f64>>,
 }
 
-fn case(nx: usize, ny: usize) -> Result<Case, ContractionError> {
+fn case(nx: usize, ny: usize) -> Result<Case, CollocationError> {
     let (lo, hi) = (-2.0, 2.0);
     let (hx, hy) = ((hi - lo) / (nx - 1) as f64, (hi - lo) / (ny - 1) as f64);
     let mut nodes = Vec::with_capacity(nx * ny);
@@ -51,7 +51,7 @@ fn case(nx: usize, ny: usize) -> Result<Case, ContractionError> {
         SineQuadraticMap,
         problem.clone(),
         &nodes,
-        SolverSettings::default(),
+        CollocationSettings::default(),
     )?;
     base.reserve(16)?;
     Ok(Case {
@@ -85,7 +85,7 @@ fn bench_case(c: &mut Criterion, label: &str, nx: usize, ny: usize) {
         SineQuadraticMap,
         case.problem.clone(),
         &all,
-        SolverSettings::default(),
+        CollocationSettings::default(),
     );
     if let (Ok(info), Ok(rebuilt)) = (grown.grow(&case.new_nodes), rebuilt) {
         let scale = rebuilt
@@ -127,7 +127,7 @@ fn bench_case(c: &mut Criterion, label: &str, nx: usize, ny: usize) {
                     SineQuadraticMap,
                     case.problem.clone(),
                     black_box(&all),
-                    SolverSettings::default(),
+                    CollocationSettings::default(),
                 );
                 if let Err(e) = &m {
                     eprintln!("rebuild failed: {e}");

@@ -15,45 +15,45 @@
 
 use nalgebra::DMatrix;
 
-use crate::ContractionError;
+use crate::CollocationError;
 
 /// Solves Aᵀ M A − ρ² M = −ρ² C for M (symmetric when C is), see the [module docs](self).
 ///
 /// # Errors
-/// - [`ContractionError::Dimension`] if A is not square or C does not match it;
-/// - [`ContractionError::BadParameter`] for non-finite entries, ρ not finite and > 0, or a C that
+/// - [`CollocationError::Dimension`] if A is not square or C does not match it;
+/// - [`CollocationError::BadParameter`] for non-finite entries, ρ not finite and > 0, or a C that
 ///   is not symmetric (relative tolerance 1e-12);
-/// - [`ContractionError::Singular`] if λ_i(A) λ_j(A) = ρ² numerically (relative LU pivot below
+/// - [`CollocationError::Singular`] if λ_i(A) λ_j(A) = ρ² numerically (relative LU pivot below
 ///   n² ε) or the solution's residual exceeds 1e-8 relative to ρ²‖C‖.
 pub fn solve_stein(
     a: &DMatrix<f64>,
     rho: f64,
     c: &DMatrix<f64>,
-) -> Result<DMatrix<f64>, ContractionError> {
+) -> Result<DMatrix<f64>, CollocationError> {
     let n = a.nrows();
     if n == 0 || a.ncols() != n {
-        return Err(ContractionError::Dimension {
+        return Err(CollocationError::Dimension {
             what: "A (square, non-empty)",
             expected: n.max(1) * n.max(1),
             got: a.nrows() * a.ncols(),
         });
     }
     if c.nrows() != n || c.ncols() != n {
-        return Err(ContractionError::Dimension {
+        return Err(CollocationError::Dimension {
             what: "C",
             expected: n * n,
             got: c.nrows() * c.ncols(),
         });
     }
     if let Some(v) = a.iter().chain(c.iter()).find(|v| !v.is_finite()) {
-        return Err(ContractionError::BadParameter {
+        return Err(CollocationError::BadParameter {
             name: "A or C",
             value: *v,
             why: "entries must be finite",
         });
     }
     if !(rho.is_finite() && rho > 0.0) {
-        return Err(ContractionError::BadParameter {
+        return Err(CollocationError::BadParameter {
             name: "rho",
             value: rho,
             why: "the rate must be finite and > 0",
@@ -61,7 +61,7 @@ pub fn solve_stein(
     }
     let asym = (c - c.transpose()).amax();
     if asym > 1e-12 * c.amax().max(f64::MIN_POSITIVE) {
-        return Err(ContractionError::BadParameter {
+        return Err(CollocationError::BadParameter {
             name: "C",
             value: asym,
             why: "C must be symmetric",
@@ -84,11 +84,11 @@ pub fn solve_stein(
     }
     let nn = (n * n) as f64;
     if umax.is_nan() || umax <= 0.0 || umin < nn * f64::EPSILON * umax {
-        return Err(ContractionError::Singular {
+        return Err(CollocationError::Singular {
             what: "Stein equation (lambda_i lambda_j = rho^2)",
         });
     }
-    let sol = lu.solve(&rhs).ok_or(ContractionError::Singular {
+    let sol = lu.solve(&rhs).ok_or(CollocationError::Singular {
         what: "Stein equation (lambda_i lambda_j = rho^2)",
     })?;
     let m = DMatrix::from_column_slice(n, n, sol.as_slice());
@@ -96,7 +96,7 @@ pub fn solve_stein(
     let residual = (a.transpose() * &m * a - &m * rho2 + c * rho2).amax();
     let scale = rho2 * c.amax().max(f64::MIN_POSITIVE) + m.amax() * (rho2 + a.amax() * a.amax());
     if !residual.is_finite() || residual > 1e-8 * scale {
-        return Err(ContractionError::Singular {
+        return Err(CollocationError::Singular {
             what: "Stein equation (residual check)",
         });
     }

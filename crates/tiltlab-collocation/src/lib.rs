@@ -1,5 +1,9 @@
+//! # tiltlab-collocation
+//!
 //! Meshless Wendland-RBF collocation of discrete-time contraction metrics (thesis App. B,
-//! `contraction-notes.md` A1–A7).
+//! `contraction-notes.md` A1–A7). Independent of the continuous-time tools of
+//! `tiltlab-contraction` (Ch. 5): it shares no types with them, and is the workspace's only
+//! user of faer (the dense Cholesky factor of the Gram system).
 //!
 //! For x_{k+1} = f(x_k) a contraction metric is a field M(x) = M(x)ᵀ ≻ 0 with
 //!
@@ -23,22 +27,27 @@
 //!   [`CollocatedMetric::grow_by_rebuild`];
 //! - [`certificate`] — S ≻ 0 and L_ρ(S) ≺ 0 on a sample set, worst margins and locations;
 //! - [`mod@refine`] — the adaptive refinement of App. B.3 / notes A6;
-//! - [`fig_b1`] — the (chosen) system and refinement sequence of Fig B.1, and the ellipse
-//!   geometry of its frames;
+//! - [`fig_b1`] — the App. B case study: the (chosen) system and refinement sequence of
+//!   Fig B.1, and the ellipse geometry of its frames;
 //! - [`grid`] — boxes and regular grids.
 //!
 //! # Example
 //! ```
-//! use tiltlab_contraction::collocation::{
-//!     BoxDomain, CollocatedMetric, CollocationProblem, LinearMap, SolverSettings, Wendland,
+//! use tiltlab_collocation::{
+//!     BoxDomain, CollocatedMetric, CollocationProblem, CollocationSettings, LinearMap, Wendland,
 //!     check_certificate,
 //! };
-//! # fn main() -> Result<(), tiltlab_contraction::ContractionError> {
+//! # fn main() -> Result<(), tiltlab_collocation::CollocationError> {
 //! let map = LinearMap::example_2d();
 //! let omega = BoxDomain::cube(2.0, 2)?;
 //! let kernel = Wendland::default_k3(2, 10.0)?; // ψ_{5,3}, support radius 10
 //! let problem = CollocationProblem::with_identity(kernel, 0.9)?;
-//! let metric = CollocatedMetric::build(map.clone(), problem, &omega.grid(7)?, SolverSettings::default())?;
+//! let metric = CollocatedMetric::build(
+//!     map.clone(),
+//!     problem,
+//!     &omega.grid(7)?,
+//!     CollocationSettings::default(),
+//! )?;
 //! let report = check_certificate(&metric, &omega.grid(21)?)?;
 //! assert!(report.holds());
 //! let exact = map.exact_metric(0.9, &nalgebra::DMatrix::identity(2, 2))?;
@@ -59,7 +68,7 @@ pub mod solve;
 pub mod stein;
 
 pub use certificate::{
-    CertificateReport, SampleEvaluation, check_certificate, check_metric_fn, evaluate_samples,
+    CollocationCertificate, SampleEvaluation, check_certificate, check_metric_fn, evaluate_samples,
 };
 pub use fig_b1::{Ellipse, FigB1Setup, fig_b1_setup, metric_ellipse, run_fig_b1};
 pub use grid::BoxDomain;
@@ -68,5 +77,37 @@ pub use maps::{DiscreteMap, LinearMap, SineQuadraticMap};
 pub use refine::{
     RefinementCost, RefinementOutcome, RefinementParams, RefinementStatus, RefinementStep, refine,
 };
-pub use solve::{CollocatedMetric, CollocationProblem, SolveInfo, SolveRoute, SolverSettings};
+pub use solve::{CollocatedMetric, CollocationProblem, CollocationSettings, SolveInfo, SolveRoute};
 pub use stein::solve_stein;
+
+/// Why a collocation computation was refused or failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CollocationError {
+    /// A parameter is non-finite or out of its range.
+    #[error("bad parameter `{name}` = {value}: {why}")]
+    BadParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+        /// The range it must lie in.
+        why: &'static str,
+    },
+    /// A vector or matrix has the wrong size.
+    #[error("{what} has size {got}, expected {expected}")]
+    Dimension {
+        /// Which argument.
+        what: &'static str,
+        /// Expected size.
+        expected: usize,
+        /// Actual size.
+        got: usize,
+    },
+    /// A matrix that must be invertible or positive definite is not (numerically).
+    #[error("singular or indefinite matrix in {what}")]
+    Singular {
+        /// Which step.
+        what: &'static str,
+    },
+}

@@ -2,14 +2,14 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::stein::solve_stein;
-use crate::ContractionError;
+use crate::CollocationError;
+use crate::stein::solve_stein;
 
 /// An autonomous discrete-time system x_{k+1} = f(x_k) on ℝⁿ with its Jacobian J(x) = Df(x).
 ///
 /// Implementations may return anything; the collocation code checks sizes and finiteness of
-/// every value it uses and reports [`ContractionError::Dimension`] or
-/// [`ContractionError::BadParameter`] instead of panicking.
+/// every value it uses and reports [`CollocationError::Dimension`] or
+/// [`CollocationError::BadParameter`] instead of panicking.
 pub trait DiscreteMap: Sync {
     /// State dimension n.
     fn dim(&self) -> usize;
@@ -36,16 +36,16 @@ pub(crate) fn check_point(
     x: &DVector<f64>,
     dim: usize,
     what: &'static str,
-) -> Result<(), ContractionError> {
+) -> Result<(), CollocationError> {
     if x.len() != dim {
-        return Err(ContractionError::Dimension {
+        return Err(CollocationError::Dimension {
             what,
             expected: dim,
             got: x.len(),
         });
     }
     if let Some(v) = x.iter().find(|v| !v.is_finite()) {
-        return Err(ContractionError::BadParameter {
+        return Err(CollocationError::BadParameter {
             name: what,
             value: *v,
             why: "points must have finite coordinates",
@@ -58,18 +58,18 @@ pub(crate) fn check_point(
 pub(crate) fn eval_checked<F: DiscreteMap + ?Sized>(
     map: &F,
     x: &DVector<f64>,
-) -> Result<(DVector<f64>, DMatrix<f64>), ContractionError> {
+) -> Result<(DVector<f64>, DMatrix<f64>), CollocationError> {
     let n = map.dim();
     let fx = map.map(x);
     if fx.len() != n {
-        return Err(ContractionError::Dimension {
+        return Err(CollocationError::Dimension {
             what: "f(x)",
             expected: n,
             got: fx.len(),
         });
     }
     if let Some(v) = fx.iter().find(|v| !v.is_finite()) {
-        return Err(ContractionError::BadParameter {
+        return Err(CollocationError::BadParameter {
             name: "f(x)",
             value: *v,
             why: "the map returned a non-finite value",
@@ -77,14 +77,14 @@ pub(crate) fn eval_checked<F: DiscreteMap + ?Sized>(
     }
     let jac = map.jacobian(x);
     if jac.nrows() != n || jac.ncols() != n {
-        return Err(ContractionError::Dimension {
+        return Err(CollocationError::Dimension {
             what: "Df(x)",
             expected: n * n,
             got: jac.nrows() * jac.ncols(),
         });
     }
     if let Some(v) = jac.iter().find(|v| !v.is_finite()) {
-        return Err(ContractionError::BadParameter {
+        return Err(CollocationError::BadParameter {
             name: "Df(x)",
             value: *v,
             why: "the Jacobian returned a non-finite value",
@@ -105,18 +105,18 @@ impl LinearMap {
     /// The map x ↦ A x for a square, finite A.
     ///
     /// # Errors
-    /// [`ContractionError::Dimension`] if A is not square or empty,
-    /// [`ContractionError::BadParameter`] if it has a non-finite entry.
-    pub fn new(a: DMatrix<f64>) -> Result<Self, ContractionError> {
+    /// [`CollocationError::Dimension`] if A is not square or empty,
+    /// [`CollocationError::BadParameter`] if it has a non-finite entry.
+    pub fn new(a: DMatrix<f64>) -> Result<Self, CollocationError> {
         if a.nrows() == 0 || a.nrows() != a.ncols() {
-            return Err(ContractionError::Dimension {
+            return Err(CollocationError::Dimension {
                 what: "A (square, non-empty)",
                 expected: a.nrows().max(1) * a.nrows().max(1),
                 got: a.nrows() * a.ncols(),
             });
         }
         if let Some(v) = a.iter().find(|v| !v.is_finite()) {
-            return Err(ContractionError::BadParameter {
+            return Err(CollocationError::BadParameter {
                 name: "A",
                 value: *v,
                 why: "entries must be finite",
@@ -147,7 +147,7 @@ impl LinearMap {
         &self,
         rho: f64,
         c: &DMatrix<f64>,
-    ) -> Result<DMatrix<f64>, ContractionError> {
+    ) -> Result<DMatrix<f64>, CollocationError> {
         solve_stein(&self.a, rho, c)
     }
 }

@@ -13,9 +13,9 @@
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
-use super::maps::{DiscreteMap, check_point, eval_checked};
-use super::solve::CollocatedMetric;
-use crate::ContractionError;
+use crate::CollocationError;
+use crate::maps::{DiscreteMap, check_point, eval_checked};
+use crate::solve::CollocatedMetric;
 
 /// The certificate quantities at one sample.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,7 +40,7 @@ impl SampleEvaluation {
 
 /// Worst margins of the certificate over a sample set (positive = holds).
 #[derive(Debug, Clone, PartialEq)]
-pub struct CertificateReport {
+pub struct CollocationCertificate {
     /// Number of samples checked.
     pub n_samples: usize,
     /// min_y λ_min(S(y)).
@@ -57,13 +57,13 @@ pub struct CertificateReport {
     pub max_residual_at: DVector<f64>,
 }
 
-impl CertificateReport {
+impl CollocationCertificate {
     /// Summarises per-sample evaluations.
     ///
     /// # Errors
-    /// [`ContractionError::Dimension`] for an empty set (expected ≥ 1 sample, got 0).
-    pub fn from_samples(samples: &[SampleEvaluation]) -> Result<Self, ContractionError> {
-        let first = samples.first().ok_or(ContractionError::Dimension {
+    /// [`CollocationError::Dimension`] for an empty set (expected ≥ 1 sample, got 0).
+    pub fn from_samples(samples: &[SampleEvaluation]) -> Result<Self, CollocationError> {
+        let first = samples.first().ok_or(CollocationError::Dimension {
             what: "certificate samples (at least one)",
             expected: 1,
             got: 0,
@@ -135,7 +135,7 @@ fn sample_from(
 pub fn evaluate_samples<F: DiscreteMap>(
     metric: &CollocatedMetric<F>,
     samples: &[DVector<f64>],
-) -> Result<Vec<SampleEvaluation>, ContractionError> {
+) -> Result<Vec<SampleEvaluation>, CollocationError> {
     let rho = metric.problem().rho();
     let c = metric.problem().c();
     samples
@@ -150,12 +150,12 @@ pub fn evaluate_samples<F: DiscreteMap>(
 /// The certificate report of a collocated metric on `samples`.
 ///
 /// # Errors
-/// As [`evaluate_samples`]; [`ContractionError::Dimension`] for an empty sample set.
+/// As [`evaluate_samples`]; [`CollocationError::Dimension`] for an empty sample set.
 pub fn check_certificate<F: DiscreteMap>(
     metric: &CollocatedMetric<F>,
     samples: &[DVector<f64>],
-) -> Result<CertificateReport, ContractionError> {
-    CertificateReport::from_samples(&evaluate_samples(metric, samples)?)
+) -> Result<CollocationCertificate, CollocationError> {
+    CollocationCertificate::from_samples(&evaluate_samples(metric, samples)?)
 }
 
 /// The certificate report of any metric function `metric(x)` (e.g. an exact one) for the map,
@@ -163,45 +163,45 @@ pub fn check_certificate<F: DiscreteMap>(
 /// L_ρ(M)(y) = J(y)ᵀ M(f(y)) J(y) − ρ² M(y). The metric's values are symmetrised.
 ///
 /// # Errors
-/// [`ContractionError::Dimension`] for an empty sample set, wrong sizes of samples, C or metric
-/// values; [`ContractionError::BadParameter`] for non-finite samples, ρ or metric values.
+/// [`CollocationError::Dimension`] for an empty sample set, wrong sizes of samples, C or metric
+/// values; [`CollocationError::BadParameter`] for non-finite samples, ρ or metric values.
 pub fn check_metric_fn<F, G>(
     map: &F,
     rho: f64,
     c: &DMatrix<f64>,
     metric: G,
     samples: &[DVector<f64>],
-) -> Result<CertificateReport, ContractionError>
+) -> Result<CollocationCertificate, CollocationError>
 where
     F: DiscreteMap + ?Sized,
     G: Fn(&DVector<f64>) -> DMatrix<f64> + Sync,
 {
     let n = map.dim();
     if !rho.is_finite() {
-        return Err(ContractionError::BadParameter {
+        return Err(CollocationError::BadParameter {
             name: "rho",
             value: rho,
             why: "must be finite",
         });
     }
     if c.nrows() != n || c.ncols() != n {
-        return Err(ContractionError::Dimension {
+        return Err(CollocationError::Dimension {
             what: "C",
             expected: n * n,
             got: c.nrows() * c.ncols(),
         });
     }
-    let checked = |x: &DVector<f64>| -> Result<DMatrix<f64>, ContractionError> {
+    let checked = |x: &DVector<f64>| -> Result<DMatrix<f64>, CollocationError> {
         let s = metric(x);
         if s.nrows() != n || s.ncols() != n {
-            return Err(ContractionError::Dimension {
+            return Err(CollocationError::Dimension {
                 what: "metric value",
                 expected: n * n,
                 got: s.nrows() * s.ncols(),
             });
         }
         if let Some(v) = s.iter().find(|v| !v.is_finite()) {
-            return Err(ContractionError::BadParameter {
+            return Err(CollocationError::BadParameter {
                 name: "metric value",
                 value: *v,
                 why: "the metric returned a non-finite value",
@@ -220,6 +220,6 @@ where
             let l = (&l + l.transpose()) * 0.5;
             Ok(sample_from(y, &s_y, &l, c, rho * rho))
         })
-        .collect::<Result<_, ContractionError>>()?;
-    CertificateReport::from_samples(&evals)
+        .collect::<Result<_, CollocationError>>()?;
+    CollocationCertificate::from_samples(&evals)
 }

@@ -21,10 +21,10 @@ use std::time::{Duration, Instant};
 
 use nalgebra::{DMatrix, DVector};
 
-use super::certificate::{CertificateReport, SampleEvaluation, evaluate_samples};
-use super::maps::DiscreteMap;
-use super::solve::{CollocatedMetric, SolveInfo, SolveRoute};
-use crate::ContractionError;
+use crate::CollocationError;
+use crate::certificate::{CollocationCertificate, SampleEvaluation, evaluate_samples};
+use crate::maps::DiscreteMap;
+use crate::solve::{CollocatedMetric, SolveInfo, SolveRoute};
 
 /// What the refinement maximises to place new nodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -79,8 +79,8 @@ impl RefinementParams {
         }
     }
 
-    fn validate(&self) -> Result<(), ContractionError> {
-        let bad = |name, value: f64, why| Err(ContractionError::BadParameter { name, value, why });
+    fn validate(&self) -> Result<(), CollocationError> {
+        let bad = |name, value: f64, why| Err(CollocationError::BadParameter { name, value, why });
         if self.points_per_step == 0 {
             return bad("points_per_step", 0.0, "must be >= 1");
         }
@@ -135,7 +135,7 @@ pub struct RefinementStep {
     /// How this step's system was solved (route, wall time, pivot ratio).
     pub solve: SolveInfo,
     /// The certificate on the sample set.
-    pub report: CertificateReport,
+    pub report: CollocationCertificate,
     /// S at the frame points passed to [`refine`], in their order.
     pub frame_metrics: Vec<DMatrix<f64>>,
     /// Wall time of the certificate evaluation, frame evaluation and candidate selection.
@@ -194,23 +194,23 @@ fn select_candidates(
 /// `samples`, recording S at `frame_points` (may be empty) at every step.
 ///
 /// # Errors
-/// [`ContractionError::BadParameter`] for invalid `params`; the errors of
+/// [`CollocationError::BadParameter`] for invalid `params`; the errors of
 /// [`evaluate_samples`] and [`CollocatedMetric::metric`] for invalid samples or frame points
-/// (an empty sample set is [`ContractionError::Dimension`]); any error of the growth other than
-/// [`ContractionError::Singular`] (which ends the run with
+/// (an empty sample set is [`CollocationError::Dimension`]); any error of the growth other than
+/// [`CollocationError::Singular`] (which ends the run with
 /// [`RefinementStatus::IllConditioned`]).
 pub fn refine<F: DiscreteMap>(
     mut metric: CollocatedMetric<F>,
     samples: &[DVector<f64>],
     frame_points: &[DVector<f64>],
     params: &RefinementParams,
-) -> Result<RefinementOutcome<F>, ContractionError> {
+) -> Result<RefinementOutcome<F>, CollocationError> {
     params.validate()?;
     let mut steps: Vec<RefinementStep> = Vec::new();
     let status = loop {
         let t0 = Instant::now();
         let evals = evaluate_samples(&metric, samples)?;
-        let report = CertificateReport::from_samples(&evals)?;
+        let report = CollocationCertificate::from_samples(&evals)?;
         let frame_metrics = frame_points
             .iter()
             .map(|x| metric.metric(x))
@@ -261,7 +261,7 @@ pub fn refine<F: DiscreteMap>(
         };
         match grown {
             Ok(_) => {}
-            Err(ContractionError::Singular { .. }) => {
+            Err(CollocationError::Singular { .. }) => {
                 if let Some(last) = steps.last_mut() {
                     last.added_next.clear();
                 }

@@ -4,26 +4,26 @@
 /// Named so that `cargo test -p tiltlab-contraction collocation` selects these tests.
 mod collocation {
     use nalgebra::DVector;
-    use tiltlab_contraction::ContractionError;
-    use tiltlab_contraction::collocation::{
-        BoxDomain, CollocatedMetric, CollocationProblem, RefinementParams, RefinementStatus,
-        SineQuadraticMap, SolveRoute, SolverSettings, Wendland, check_certificate,
+    use tiltlab_collocation::CollocationError;
+    use tiltlab_collocation::{
+        BoxDomain, CollocatedMetric, CollocationProblem, CollocationSettings, RefinementParams,
+        RefinementStatus, SineQuadraticMap, SolveRoute, Wendland, check_certificate,
         fig_b1::margin_table, fig_b1_setup, metric_ellipse, refine, run_fig_b1,
     };
 
-    type R = Result<(), ContractionError>;
+    type R = Result<(), CollocationError>;
 
     fn a5(
         per_axis: usize,
         support: f64,
-    ) -> Result<CollocatedMetric<SineQuadraticMap>, ContractionError> {
+    ) -> Result<CollocatedMetric<SineQuadraticMap>, CollocationError> {
         let omega = BoxDomain::cube(2.0, 2)?;
         let problem = CollocationProblem::with_identity(Wendland::default_k3(2, support)?, 0.9)?;
         CollocatedMetric::build(
             SineQuadraticMap,
             problem,
             &omega.grid(per_axis)?,
-            SolverSettings::default(),
+            CollocationSettings::default(),
         )
     }
 

@@ -7,14 +7,14 @@ mod collocation_common;
 mod collocation {
     use crate::collocation_common::compare_matrices;
     use nalgebra::{DMatrix, DVector};
-    use tiltlab_contraction::ContractionError;
-    use tiltlab_contraction::collocation::{
-        BoxDomain, CollocatedMetric, CollocationProblem, LinearMap, RefinementParams,
-        SineQuadraticMap, SolveRoute, SolverSettings, Wendland, check_certificate, check_metric_fn,
-        refine,
+    use tiltlab_collocation::CollocationError;
+    use tiltlab_collocation::{
+        BoxDomain, CollocatedMetric, CollocationProblem, CollocationSettings, LinearMap,
+        RefinementParams, SineQuadraticMap, SolveRoute, Wendland, check_certificate,
+        check_metric_fn, refine,
     };
 
-    type R = Result<(), ContractionError>;
+    type R = Result<(), CollocationError>;
 
     const RHO: f64 = 0.9;
 
@@ -27,7 +27,7 @@ mod collocation {
         metric: &CollocatedMetric<LinearMap>,
         exact: &DMatrix<f64>,
         samples: &[DVector<f64>],
-    ) -> Result<f64, ContractionError> {
+    ) -> Result<f64, CollocationError> {
         let mut worst = 0.0_f64;
         for y in samples {
             worst = worst.max((metric.metric(y)? - exact).amax());
@@ -38,14 +38,14 @@ mod collocation {
     fn linear_metric(
         per_axis: usize,
         support: f64,
-    ) -> Result<CollocatedMetric<LinearMap>, ContractionError> {
+    ) -> Result<CollocatedMetric<LinearMap>, CollocationError> {
         let omega = BoxDomain::cube(2.0, 2)?;
         let problem = CollocationProblem::with_identity(Wendland::default_k3(2, support)?, RHO)?;
         CollocatedMetric::build(
             LinearMap::example_2d(),
             problem,
             &omega.grid(per_axis)?,
-            SolverSettings::default(),
+            CollocationSettings::default(),
         )
     }
 
@@ -102,14 +102,14 @@ mod collocation {
     fn a5_metric(
         per_axis: usize,
         support: f64,
-    ) -> Result<CollocatedMetric<SineQuadraticMap>, ContractionError> {
+    ) -> Result<CollocatedMetric<SineQuadraticMap>, CollocationError> {
         let omega = BoxDomain::cube(2.0, 2)?;
         let problem = CollocationProblem::with_identity(Wendland::default_k3(2, support)?, RHO)?;
         CollocatedMetric::build(
             SineQuadraticMap,
             problem,
             &omega.grid(per_axis)?,
-            SolverSettings::default(),
+            CollocationSettings::default(),
         )
     }
 
@@ -120,8 +120,8 @@ mod collocation {
         rtol: f64,
     ) -> R
     where
-        F: tiltlab_contraction::collocation::DiscreteMap,
-        G: tiltlab_contraction::collocation::DiscreteMap,
+        F: tiltlab_collocation::DiscreteMap,
+        G: tiltlab_collocation::DiscreteMap,
     {
         let scale = a.coefficients().iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         assert_eq!(a.n_unknowns(), b.n_unknowns());
@@ -166,7 +166,7 @@ mod collocation {
             SineQuadraticMap,
             grown.problem().clone(),
             &all,
-            SolverSettings::default(),
+            CollocationSettings::default(),
         )?;
         let samples = BoxDomain::cube(2.0, 2)?.grid(17)?;
         assert_same_metric(&grown, &rebuilt, &samples, 1e-10)?;
@@ -196,7 +196,7 @@ mod collocation {
             SineQuadraticMap,
             grown.problem().clone(),
             &grown.nodes(),
-            SolverSettings::default(),
+            CollocationSettings::default(),
         )?;
         let samples = BoxDomain::cube(2.0, 2)?.grid(9)?;
         assert_same_metric(&grown, &rebuilt, &samples, 1e-8)

@@ -12,7 +12,7 @@
 //!
 //! Conditioning guard: for every pivot the ratio L_ii² / A_ii (the fraction of the new row's
 //! squared norm not explained by the previous rows, ≤ 1) must exceed a relative tolerance;
-//! otherwise the factorisation is reported as [`ContractionError::Singular`].
+//! otherwise the factorisation is reported as [`CollocationError::Singular`].
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{
@@ -24,7 +24,7 @@ use faer::linalg::triangular_solve::{
 };
 use faer::{Accum, MatMut, MatRef, Par};
 
-use crate::ContractionError;
+use crate::CollocationError;
 
 /// Dimension from which faer's rayon parallelism pays off (below it, `Par::Seq`; see
 /// DEPENDENCIES.md's pitfall on small matrices).
@@ -48,13 +48,13 @@ fn factor_in_place(
     pivot_rel_tol: f64,
     parallel: bool,
     what: &'static str,
-) -> Result<f64, ContractionError> {
+) -> Result<f64, CollocationError> {
     if dim == 0 {
         return Ok(1.0);
     }
     let diag: Vec<f64> = (0..dim).map(|i| buf[i * stride + i]).collect();
     if diag.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
-        return Err(ContractionError::Singular { what });
+        return Err(CollocationError::Singular { what });
     }
     let par = par_for(dim, parallel);
     let mut mem = MemBuffer::new(cholesky_in_place_scratch::<f64>(
@@ -72,14 +72,14 @@ fn factor_in_place(
             stack,
             Default::default(),
         )
-        .map_err(|_| ContractionError::Singular { what })?;
+        .map_err(|_| CollocationError::Singular { what })?;
     }
     let mut min_ratio = f64::INFINITY;
     for (i, d) in diag.iter().enumerate() {
         let l = buf[i * stride + i];
         let ratio = l * l / d;
         if !ratio.is_finite() {
-            return Err(ContractionError::Singular { what });
+            return Err(CollocationError::Singular { what });
         }
         min_ratio = min_ratio.min(ratio);
         // Zero the strict upper triangle of column i (never read, kept clean).
@@ -88,7 +88,7 @@ fn factor_in_place(
         }
     }
     if min_ratio < pivot_rel_tol {
-        return Err(ContractionError::Singular { what });
+        return Err(CollocationError::Singular { what });
     }
     Ok(min_ratio)
 }
@@ -112,9 +112,9 @@ impl GrowableCholesky {
         fill: impl FnOnce(&mut [f64], usize),
         pivot_rel_tol: f64,
         parallel: bool,
-    ) -> Result<Self, ContractionError> {
+    ) -> Result<Self, CollocationError> {
         let cap = cap.max(dim);
-        let len = cap.checked_mul(cap).ok_or(ContractionError::BadParameter {
+        let len = cap.checked_mul(cap).ok_or(CollocationError::BadParameter {
             name: "capacity",
             value: cap as f64,
             why: "the dense Gram matrix would not fit in memory",
@@ -155,13 +155,13 @@ impl GrowableCholesky {
     }
 
     /// Makes room for `new_cap` rows/columns without changing the factor.
-    pub(crate) fn reserve(&mut self, new_cap: usize) -> Result<(), ContractionError> {
+    pub(crate) fn reserve(&mut self, new_cap: usize) -> Result<(), CollocationError> {
         if new_cap <= self.cap {
             return Ok(());
         }
         let len = new_cap
             .checked_mul(new_cap)
-            .ok_or(ContractionError::BadParameter {
+            .ok_or(CollocationError::BadParameter {
                 name: "capacity",
                 value: new_cap as f64,
                 why: "the dense Gram matrix would not fit in memory",
@@ -235,7 +235,7 @@ impl GrowableCholesky {
         k: usize,
         pivot_rel_tol: f64,
         parallel: bool,
-    ) -> Result<f64, ContractionError> {
+    ) -> Result<f64, CollocationError> {
         if k == 0 {
             return Ok(f64::INFINITY);
         }
@@ -273,7 +273,7 @@ impl GrowableCholesky {
             min_ratio = min_ratio.min(ratio);
         }
         if min_ratio.is_nan() || min_ratio < pivot_rel_tol {
-            return Err(ContractionError::Singular {
+            return Err(CollocationError::Singular {
                 what: "bordered Cholesky update (new points make the collocation matrix singular)",
             });
         }
@@ -318,7 +318,7 @@ mod tests {
     }
 
     #[test]
-    fn bordered_factor_equals_full_factor() -> Result<(), ContractionError> {
+    fn bordered_factor_equals_full_factor() -> Result<(), CollocationError> {
         let n = 9;
         let a = spd(n);
         let full = GrowableCholesky::factor_new(
@@ -374,7 +374,7 @@ mod tests {
     }
 
     #[test]
-    fn dependent_row_is_rejected_and_factor_unchanged() -> Result<(), ContractionError> {
+    fn dependent_row_is_rejected_and_factor_unchanged() -> Result<(), CollocationError> {
         let n0 = 3;
         let a = spd(n0);
         let mut f = GrowableCholesky::factor_new(
@@ -395,7 +395,7 @@ mod tests {
         let mut x: Vec<f64> = (0..n0).map(|r| a[r]).collect();
         f.solve_lower(&mut x, 1, false);
         let res = f.append(&x, vec![a[0]], 1, 1e-12, false);
-        assert!(matches!(res, Err(ContractionError::Singular { .. })));
+        assert!(matches!(res, Err(CollocationError::Singular { .. })));
         assert_eq!(f.dim(), before.dim());
         assert_eq!(f.buf, before.buf);
         Ok(())

@@ -44,10 +44,10 @@ use std::time::{Duration, Instant};
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
-use super::factor::GrowableCholesky;
-use super::kernel::Wendland;
-use super::maps::{DiscreteMap, check_point, eval_checked};
-use crate::ContractionError;
+use crate::CollocationError;
+use crate::factor::GrowableCholesky;
+use crate::kernel::Wendland;
+use crate::maps::{DiscreteMap, check_point, eval_checked};
 
 /// The data of the operator equation L_ρ(M) = −ρ² C and the kernel used to collocate it.
 #[derive(Debug, Clone, PartialEq)]
@@ -62,12 +62,12 @@ impl CollocationProblem {
     /// positive definite matrix with n = `kernel.dim()`.
     ///
     /// # Errors
-    /// [`ContractionError::BadParameter`] for ρ out of range, a non-finite or non-symmetric C
-    /// (relative tolerance 1e-12); [`ContractionError::Dimension`] if C is not n×n;
-    /// [`ContractionError::Singular`] if C is not positive definite.
-    pub fn new(kernel: Wendland, rho: f64, c: DMatrix<f64>) -> Result<Self, ContractionError> {
+    /// [`CollocationError::BadParameter`] for ρ out of range, a non-finite or non-symmetric C
+    /// (relative tolerance 1e-12); [`CollocationError::Dimension`] if C is not n×n;
+    /// [`CollocationError::Singular`] if C is not positive definite.
+    pub fn new(kernel: Wendland, rho: f64, c: DMatrix<f64>) -> Result<Self, CollocationError> {
         if !(rho.is_finite() && rho > 0.0 && rho <= 1.0) {
-            return Err(ContractionError::BadParameter {
+            return Err(CollocationError::BadParameter {
                 name: "rho",
                 value: rho,
                 why: "the contraction rate must lie in (0, 1]",
@@ -75,14 +75,14 @@ impl CollocationProblem {
         }
         let n = kernel.dim();
         if c.nrows() != n || c.ncols() != n {
-            return Err(ContractionError::Dimension {
+            return Err(CollocationError::Dimension {
                 what: "C",
                 expected: n * n,
                 got: c.nrows() * c.ncols(),
             });
         }
         if let Some(v) = c.iter().find(|v| !v.is_finite()) {
-            return Err(ContractionError::BadParameter {
+            return Err(CollocationError::BadParameter {
                 name: "C",
                 value: *v,
                 why: "entries must be finite",
@@ -90,14 +90,14 @@ impl CollocationProblem {
         }
         let asym = (&c - c.transpose()).amax();
         if asym > 1e-12 * c.amax() {
-            return Err(ContractionError::BadParameter {
+            return Err(CollocationError::BadParameter {
                 name: "C",
                 value: asym,
                 why: "C must be symmetric",
             });
         }
         if c.clone().cholesky().is_none() {
-            return Err(ContractionError::Singular {
+            return Err(CollocationError::Singular {
                 what: "C must be positive definite",
             });
         }
@@ -108,7 +108,7 @@ impl CollocationProblem {
     ///
     /// # Errors
     /// As [`CollocationProblem::new`].
-    pub fn with_identity(kernel: Wendland, rho: f64) -> Result<Self, ContractionError> {
+    pub fn with_identity(kernel: Wendland, rho: f64) -> Result<Self, CollocationError> {
         let n = kernel.dim();
         Self::new(kernel, rho, DMatrix::identity(n, n))
     }
@@ -136,19 +136,19 @@ impl CollocationProblem {
 
 /// Numerical safeguards of the collocation solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SolverSettings {
+pub struct CollocationSettings {
     /// Two nodes closer than `duplicate_rel_tol` × support radius are rejected as duplicates
-    /// ([`ContractionError::BadParameter`]); must be finite and ≥ 0.
+    /// ([`CollocationError::BadParameter`]); must be finite and ≥ 0.
     pub duplicate_rel_tol: f64,
     /// Smallest admissible Cholesky pivot ratio L_ii² / A_ii (≤ 1; 1/ratio bounds cond(A) from
-    /// below). Below it the factorisation reports [`ContractionError::Singular`].
+    /// below). Below it the factorisation reports [`CollocationError::Singular`].
     pub pivot_rel_tol: f64,
     /// Let faer and the assembly use the rayon pool for large systems (faer runs sequentially
     /// below 384 unknowns regardless, see DEPENDENCIES.md).
     pub parallel: bool,
 }
 
-impl Default for SolverSettings {
+impl Default for CollocationSettings {
     /// duplicate_rel_tol = 1e-9, pivot_rel_tol = 1e-13 (≈ 450 ε), parallel = true.
     fn default() -> Self {
         Self {
@@ -159,17 +159,17 @@ impl Default for SolverSettings {
     }
 }
 
-impl SolverSettings {
-    fn validate(&self) -> Result<(), ContractionError> {
+impl CollocationSettings {
+    fn validate(&self) -> Result<(), CollocationError> {
         if !(self.duplicate_rel_tol.is_finite() && self.duplicate_rel_tol >= 0.0) {
-            return Err(ContractionError::BadParameter {
+            return Err(CollocationError::BadParameter {
                 name: "duplicate_rel_tol",
                 value: self.duplicate_rel_tol,
                 why: "must be finite and >= 0",
             });
         }
         if !(self.pivot_rel_tol.is_finite() && (0.0..1.0).contains(&self.pivot_rel_tol)) {
-            return Err(ContractionError::BadParameter {
+            return Err(CollocationError::BadParameter {
                 name: "pivot_rel_tol",
                 value: self.pivot_rel_tol,
                 why: "must lie in [0, 1)",
@@ -212,7 +212,7 @@ pub struct SolveInfo {
 pub struct CollocatedMetric<F> {
     map: F,
     problem: CollocationProblem,
-    settings: SolverSettings,
+    settings: CollocationSettings,
     n: usize,
     m: usize,
     /// Row-major N×n.
@@ -286,30 +286,30 @@ impl<F: DiscreteMap> CollocatedMetric<F> {
     /// Builds and solves the collocation system (A4) for `nodes` (full route).
     ///
     /// # Errors
-    /// - [`ContractionError::Dimension`] if `map.dim()` ≠ the problem's dimension, a node has the
+    /// - [`CollocationError::Dimension`] if `map.dim()` ≠ the problem's dimension, a node has the
     ///   wrong length, `nodes` is empty (expected ≥ 1, got 0), or the map returns wrong sizes;
-    /// - [`ContractionError::BadParameter`] for non-finite nodes or map values, duplicate nodes
+    /// - [`CollocationError::BadParameter`] for non-finite nodes or map values, duplicate nodes
     ///   (value = their distance), or invalid `settings`;
-    /// - [`ContractionError::Singular`] if the Gram matrix is numerically singular (pivot ratio
+    /// - [`CollocationError::Singular`] if the Gram matrix is numerically singular (pivot ratio
     ///   below `settings.pivot_rel_tol`).
     pub fn build(
         map: F,
         problem: CollocationProblem,
         nodes: &[DVector<f64>],
-        settings: SolverSettings,
-    ) -> Result<Self, ContractionError> {
+        settings: CollocationSettings,
+    ) -> Result<Self, CollocationError> {
         let start = Instant::now();
         settings.validate()?;
         let n = problem.dim();
         if map.dim() != n {
-            return Err(ContractionError::Dimension {
+            return Err(CollocationError::Dimension {
                 what: "map dimension",
                 expected: n,
                 got: map.dim(),
             });
         }
         if nodes.is_empty() {
-            return Err(ContractionError::Dimension {
+            return Err(CollocationError::Dimension {
                 what: "collocation nodes (at least one)",
                 expected: 1,
                 got: 0,
@@ -358,7 +358,7 @@ impl<F: DiscreteMap> CollocatedMetric<F> {
 
     /// Checks and evaluates candidate nodes: sizes, finiteness, pairwise and against the
     /// existing nodes distinctness; computes f, J and the weights B^{ab}.
-    fn prepare_nodes(&self, nodes: &[DVector<f64>]) -> Result<NewNodes, ContractionError> {
+    fn prepare_nodes(&self, nodes: &[DVector<f64>]) -> Result<NewNodes, CollocationError> {
         let (n, m) = (self.n, self.m);
         let tol = self.settings.duplicate_rel_tol * self.problem.kernel.support_radius();
         let tol2 = tol * tol;
@@ -377,7 +377,7 @@ impl<F: DiscreteMap> CollocatedMetric<F> {
             let near_old = self.nodes.chunks_exact(n).map(|p| dist2(p, xs));
             let near_new = nodes[..q].iter().map(|p| dist2(p.as_slice(), xs));
             if let Some(d2) = near_old.chain(near_new).find(|d2| *d2 <= tol2) {
-                return Err(ContractionError::BadParameter {
+                return Err(CollocationError::BadParameter {
                     name: "collocation node distance",
                     value: d2.sqrt(),
                     why: "nodes must be distinct (farther apart than duplicate_rel_tol x support radius)",
@@ -409,7 +409,7 @@ impl<F: DiscreteMap> CollocatedMetric<F> {
         new: NewNodes,
         n_added: usize,
         start: Instant,
-    ) -> Result<(), ContractionError> {
+    ) -> Result<(), CollocationError> {
         let (n, m) = (self.n, self.m);
         let mut all = CollocatedMetric::<()> {
             map: (),
@@ -477,8 +477,8 @@ impl<F: DiscreteMap> CollocatedMetric<F> {
     ///
     /// # Errors
     /// As [`CollocatedMetric::build`] (duplicates are also checked against the existing nodes);
-    /// [`ContractionError::Singular`] if the new nodes make the system numerically singular.
-    pub fn grow(&mut self, new_nodes: &[DVector<f64>]) -> Result<SolveInfo, ContractionError> {
+    /// [`CollocationError::Singular`] if the new nodes make the system numerically singular.
+    pub fn grow(&mut self, new_nodes: &[DVector<f64>]) -> Result<SolveInfo, CollocationError> {
         let start = Instant::now();
         let new = self.prepare_nodes(new_nodes)?;
         let k = new_nodes.len();
@@ -547,7 +547,7 @@ impl<F: DiscreteMap> CollocatedMetric<F> {
     pub fn grow_by_rebuild(
         &mut self,
         new_nodes: &[DVector<f64>],
-    ) -> Result<SolveInfo, ContractionError> {
+    ) -> Result<SolveInfo, CollocationError> {
         let start = Instant::now();
         let new = self.prepare_nodes(new_nodes)?;
         self.solve_full(new, new_nodes.len(), start)?;
@@ -558,13 +558,13 @@ impl<F: DiscreteMap> CollocatedMetric<F> {
     /// does not copy the factor.
     ///
     /// # Errors
-    /// [`ContractionError::BadParameter`] if the requested size overflows.
-    pub fn reserve(&mut self, additional: usize) -> Result<(), ContractionError> {
+    /// [`CollocationError::BadParameter`] if the requested size overflows.
+    pub fn reserve(&mut self, additional: usize) -> Result<(), CollocationError> {
         let want = self
             .n_points()
             .checked_add(additional)
             .and_then(|p| p.checked_mul(self.m))
-            .ok_or(ContractionError::BadParameter {
+            .ok_or(CollocationError::BadParameter {
                 name: "additional",
                 value: additional as f64,
                 why: "too many nodes",
@@ -610,9 +610,9 @@ impl<F: DiscreteMap> CollocatedMetric<F> {
     /// S(x) = Σ_j φ(x − f_j) P_j + φ(x − x_j) Q_j (the ansatz (A3)).
     ///
     /// # Errors
-    /// [`ContractionError::Dimension`] / [`ContractionError::BadParameter`] for a point of the
+    /// [`CollocationError::Dimension`] / [`CollocationError::BadParameter`] for a point of the
     /// wrong length or with non-finite coordinates.
-    pub fn metric(&self, x: &DVector<f64>) -> Result<DMatrix<f64>, ContractionError> {
+    pub fn metric(&self, x: &DVector<f64>) -> Result<DMatrix<f64>, CollocationError> {
         check_point(x, self.n, "evaluation point")?;
         Ok(self.metric_unchecked(x.as_slice()))
     }
@@ -650,7 +650,7 @@ impl<F: DiscreteMap> CollocatedMetric<F> {
     pub fn operator(
         &self,
         y: &DVector<f64>,
-    ) -> Result<(DMatrix<f64>, DMatrix<f64>), ContractionError> {
+    ) -> Result<(DMatrix<f64>, DMatrix<f64>), CollocationError> {
         check_point(y, self.n, "evaluation point")?;
         let (fy, jy) = eval_checked(&self.map, y)?;
         let s_y = self.metric_unchecked(y.as_slice());
@@ -665,7 +665,7 @@ impl<F: DiscreteMap> CollocatedMetric<F> {
     ///
     /// # Errors
     /// As [`CollocatedMetric::operator`].
-    pub fn residual_at_nodes(&self) -> Result<f64, ContractionError> {
+    pub fn residual_at_nodes(&self) -> Result<f64, CollocationError> {
         let rho2 = self.problem.rho * self.problem.rho;
         let mut worst = 0.0_f64;
         for x in self.nodes() {
@@ -777,7 +777,7 @@ impl<F> CollocatedMetric<F> {
     }
 
     /// The solver settings.
-    pub fn settings(&self) -> &SolverSettings {
+    pub fn settings(&self) -> &CollocationSettings {
         &self.settings
     }
 

@@ -2,7 +2,7 @@
 
 use nalgebra::DVector;
 
-use crate::ContractionError;
+use crate::CollocationError;
 
 /// The box Ω = [lower₁, upper₁] × … × [lowerₙ, upperₙ] (units of the state).
 #[derive(Debug, Clone, PartialEq)]
@@ -15,11 +15,11 @@ impl BoxDomain {
     /// The box with the given corners.
     ///
     /// # Errors
-    /// [`ContractionError::Dimension`] if the corners differ in length or are empty;
-    /// [`ContractionError::BadParameter`] for non-finite corners or lower_i ≥ upper_i.
-    pub fn new(lower: Vec<f64>, upper: Vec<f64>) -> Result<Self, ContractionError> {
+    /// [`CollocationError::Dimension`] if the corners differ in length or are empty;
+    /// [`CollocationError::BadParameter`] for non-finite corners or lower_i ≥ upper_i.
+    pub fn new(lower: Vec<f64>, upper: Vec<f64>) -> Result<Self, CollocationError> {
         if lower.is_empty() || lower.len() != upper.len() {
-            return Err(ContractionError::Dimension {
+            return Err(CollocationError::Dimension {
                 what: "box corners",
                 expected: lower.len().max(1),
                 got: upper.len(),
@@ -27,14 +27,14 @@ impl BoxDomain {
         }
         for (l, u) in lower.iter().zip(&upper) {
             if !(l.is_finite() && u.is_finite()) {
-                return Err(ContractionError::BadParameter {
+                return Err(CollocationError::BadParameter {
                     name: "box corner",
                     value: if l.is_finite() { *u } else { *l },
                     why: "corners must be finite",
                 });
             }
             if l >= u {
-                return Err(ContractionError::BadParameter {
+                return Err(CollocationError::BadParameter {
                     name: "box width",
                     value: u - l,
                     why: "each side must have upper > lower",
@@ -48,7 +48,7 @@ impl BoxDomain {
     ///
     /// # Errors
     /// As [`BoxDomain::new`].
-    pub fn cube(half_width: f64, dim: usize) -> Result<Self, ContractionError> {
+    pub fn cube(half_width: f64, dim: usize) -> Result<Self, CollocationError> {
         Self::new(vec![-half_width; dim], vec![half_width; dim])
     }
 
@@ -89,10 +89,10 @@ impl BoxDomain {
     /// coordinate varying slowest (row-major in (x₁, x₂, …)).
     ///
     /// # Errors
-    /// [`ContractionError::BadParameter`] for `per_axis` < 2 or a grid too large to count.
-    pub fn grid(&self, per_axis: usize) -> Result<Vec<DVector<f64>>, ContractionError> {
+    /// [`CollocationError::BadParameter`] for `per_axis` < 2 or a grid too large to count.
+    pub fn grid(&self, per_axis: usize) -> Result<Vec<DVector<f64>>, CollocationError> {
         if per_axis < 2 {
-            return Err(ContractionError::BadParameter {
+            return Err(CollocationError::BadParameter {
                 name: "per_axis",
                 value: per_axis as f64,
                 why: "a grid needs at least 2 points per axis",
@@ -103,7 +103,7 @@ impl BoxDomain {
             .ok()
             .and_then(|e| per_axis.checked_pow(e))
             .filter(|t| *t <= 1 << 26)
-            .ok_or(ContractionError::BadParameter {
+            .ok_or(CollocationError::BadParameter {
                 name: "per_axis",
                 value: per_axis as f64,
                 why: "the grid would exceed 2^26 points",

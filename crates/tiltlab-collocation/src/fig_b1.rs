@@ -20,13 +20,13 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::certificate::CertificateReport;
-use super::grid::BoxDomain;
-use super::kernel::Wendland;
-use super::maps::SineQuadraticMap;
-use super::refine::{RefinementCost, RefinementOutcome, RefinementParams, refine};
-use super::solve::{CollocatedMetric, CollocationProblem, SolveRoute, SolverSettings};
-use crate::ContractionError;
+use crate::CollocationError;
+use crate::certificate::CollocationCertificate;
+use crate::grid::BoxDomain;
+use crate::kernel::Wendland;
+use crate::maps::SineQuadraticMap;
+use crate::refine::{RefinementCost, RefinementOutcome, RefinementParams, refine};
+use crate::solve::{CollocatedMetric, CollocationProblem, CollocationSettings, SolveRoute};
 
 /// Everything that defines the Fig B.1 run (see the [module docs](self)).
 #[derive(Debug, Clone)]
@@ -46,7 +46,7 @@ pub struct FigB1Setup {
     /// Refinement knobs.
     pub params: RefinementParams,
     /// Solver knobs.
-    pub settings: SolverSettings,
+    pub settings: CollocationSettings,
 }
 
 /// Contraction rate of the Fig B.1 run.
@@ -58,7 +58,7 @@ pub const FIG_B1_SUPPORT_RADIUS: f64 = 2.0;
 ///
 /// # Errors
 /// None in practice (the data are fixed and valid); the constructors' errors are propagated.
-pub fn fig_b1_setup() -> Result<FigB1Setup, ContractionError> {
+pub fn fig_b1_setup() -> Result<FigB1Setup, CollocationError> {
     let domain = BoxDomain::cube(2.0, 2)?;
     let kernel = Wendland::default_k3(2, FIG_B1_SUPPORT_RADIUS)?;
     let problem = CollocationProblem::with_identity(kernel, FIG_B1_RHO)?;
@@ -83,7 +83,7 @@ pub fn fig_b1_setup() -> Result<FigB1Setup, ContractionError> {
         frame_points: domain.grid(11)?,
         domain,
         params,
-        settings: SolverSettings::default(),
+        settings: CollocationSettings::default(),
     })
 }
 
@@ -92,7 +92,7 @@ pub fn fig_b1_setup() -> Result<FigB1Setup, ContractionError> {
 ///
 /// # Errors
 /// As [`refine`] and [`CollocatedMetric::build`].
-pub fn run_fig_b1() -> Result<RefinementOutcome<SineQuadraticMap>, ContractionError> {
+pub fn run_fig_b1() -> Result<RefinementOutcome<SineQuadraticMap>, CollocationError> {
     let setup = fig_b1_setup()?;
     let metric = CollocatedMetric::build(
         setup.map,
@@ -104,11 +104,11 @@ pub fn run_fig_b1() -> Result<RefinementOutcome<SineQuadraticMap>, ContractionEr
 }
 
 /// The margins of every step, for a table: (nodes, pd_margin, contraction_margin, max residual).
-pub fn margin_table(steps: &[super::refine::RefinementStep]) -> Vec<(usize, f64, f64, f64)> {
+pub fn margin_table(steps: &[crate::refine::RefinementStep]) -> Vec<(usize, f64, f64, f64)> {
     steps
         .iter()
         .map(|s| {
-            let r: &CertificateReport = &s.report;
+            let r: &CollocationCertificate = &s.report;
             (
                 s.nodes.len(),
                 r.pd_margin,
@@ -132,26 +132,26 @@ pub struct Ellipse {
 /// The ellipse of a symmetric positive definite 2×2 metric at level `r` > 0.
 ///
 /// # Errors
-/// [`ContractionError::Dimension`] if S is not 2×2; [`ContractionError::BadParameter`] for
-/// non-finite entries or r not finite and > 0; [`ContractionError::Singular`] if S is not
+/// [`CollocationError::Dimension`] if S is not 2×2; [`CollocationError::BadParameter`] for
+/// non-finite entries or r not finite and > 0; [`CollocationError::Singular`] if S is not
 /// positive definite (the level set is not an ellipse).
-pub fn metric_ellipse(s: &DMatrix<f64>, r: f64) -> Result<Ellipse, ContractionError> {
+pub fn metric_ellipse(s: &DMatrix<f64>, r: f64) -> Result<Ellipse, CollocationError> {
     if s.nrows() != 2 || s.ncols() != 2 {
-        return Err(ContractionError::Dimension {
+        return Err(CollocationError::Dimension {
             what: "metric (2x2)",
             expected: 4,
             got: s.nrows() * s.ncols(),
         });
     }
     if let Some(v) = s.iter().find(|v| !v.is_finite()) {
-        return Err(ContractionError::BadParameter {
+        return Err(CollocationError::BadParameter {
             name: "metric entry",
             value: *v,
             why: "must be finite",
         });
     }
     if !(r.is_finite() && r > 0.0) {
-        return Err(ContractionError::BadParameter {
+        return Err(CollocationError::BadParameter {
             name: "r",
             value: r,
             why: "the level must be finite and > 0",
@@ -162,7 +162,7 @@ pub fn metric_ellipse(s: &DMatrix<f64>, r: f64) -> Result<Ellipse, ContractionEr
     let rad = (0.25 * (a - d) * (a - d) + b * b).sqrt();
     let (lmin, lmax) = (mean - rad, mean + rad);
     if lmin.is_nan() || lmin <= 0.0 {
-        return Err(ContractionError::Singular {
+        return Err(CollocationError::Singular {
             what: "metric ellipse (metric not positive definite)",
         });
     }

@@ -24,7 +24,7 @@
 //! derivatives, so the collocation itself needs kernel **values only**; ψ' is provided for
 //! completeness and tests.
 
-use crate::ContractionError;
+use crate::CollocationError;
 
 /// A Wendland function ψ_{l,k} with its support radius R (units of the state x).
 ///
@@ -46,31 +46,31 @@ impl Wendland {
     /// radius `support_radius` (> 0, finite; the notes' 1/c).
     ///
     /// # Errors
-    /// [`ContractionError::BadParameter`] for `dim` = 0, `k` > 3 or a support radius that is not
+    /// [`CollocationError::BadParameter`] for `dim` = 0, `k` > 3 or a support radius that is not
     /// finite and positive.
-    pub fn new(dim: usize, k: u32, support_radius: f64) -> Result<Self, ContractionError> {
+    pub fn new(dim: usize, k: u32, support_radius: f64) -> Result<Self, CollocationError> {
         if dim == 0 {
-            return Err(ContractionError::BadParameter {
+            return Err(CollocationError::BadParameter {
                 name: "dim",
                 value: 0.0,
                 why: "the state dimension must be at least 1",
             });
         }
         if k > 3 {
-            return Err(ContractionError::BadParameter {
+            return Err(CollocationError::BadParameter {
                 name: "k",
                 value: f64::from(k),
                 why: "Wendland smoothness k must be 0, 1, 2 or 3",
             });
         }
         if !(support_radius.is_finite() && support_radius > 0.0) {
-            return Err(ContractionError::BadParameter {
+            return Err(CollocationError::BadParameter {
                 name: "support_radius",
                 value: support_radius,
                 why: "the support radius must be finite and > 0",
             });
         }
-        let half = u32::try_from(dim / 2).map_err(|_| ContractionError::BadParameter {
+        let half = u32::try_from(dim / 2).map_err(|_| CollocationError::BadParameter {
             name: "dim",
             value: dim as f64,
             why: "the state dimension is too large",
@@ -106,7 +106,7 @@ impl Wendland {
     ///
     /// # Errors
     /// As [`Wendland::new`].
-    pub fn default_k3(dim: usize, support_radius: f64) -> Result<Self, ContractionError> {
+    pub fn default_k3(dim: usize, support_radius: f64) -> Result<Self, CollocationError> {
         Self::new(dim, 3, support_radius)
     }
 

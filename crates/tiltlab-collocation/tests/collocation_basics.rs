@@ -8,14 +8,14 @@ mod collocation {
     use crate::collocation_common::compare_matrices;
     use nalgebra::{DMatrix, DVector};
     use proptest::prelude::*;
-    use tiltlab_contraction::ContractionError;
-    use tiltlab_contraction::collocation::{
-        BoxDomain, CollocatedMetric, CollocationProblem, DiscreteMap, LinearMap, RefinementParams,
-        SineQuadraticMap, SolverSettings, Wendland, check_certificate, metric_ellipse, refine,
-        solve_stein,
+    use tiltlab_collocation::CollocationError;
+    use tiltlab_collocation::{
+        BoxDomain, CollocatedMetric, CollocationProblem, CollocationSettings, DiscreteMap,
+        LinearMap, RefinementParams, SineQuadraticMap, Wendland, check_certificate, metric_ellipse,
+        refine, solve_stein,
     };
 
-    type R = Result<(), ContractionError>;
+    type R = Result<(), CollocationError>;
 
     fn v2(a: f64, b: f64) -> DVector<f64> {
         DVector::from_column_slice(&[a, b])
@@ -110,16 +110,16 @@ mod collocation {
     fn wendland_rejects_bad_parameters() {
         assert!(matches!(
             Wendland::new(0, 3, 1.0),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         assert!(matches!(
             Wendland::new(2, 4, 1.0),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         for r in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             assert!(matches!(
                 Wendland::new(2, 3, r),
-                Err(ContractionError::BadParameter { .. })
+                Err(CollocationError::BadParameter { .. })
             ));
         }
     }
@@ -167,38 +167,38 @@ mod collocation {
         let c = DMatrix::identity(2, 2);
         assert!(matches!(
             solve_stein(&a, 0.9, &c),
-            Err(ContractionError::Singular { .. })
+            Err(CollocationError::Singular { .. })
         ));
         let rect = DMatrix::zeros(2, 3);
         assert!(matches!(
             solve_stein(&rect, 0.9, &c),
-            Err(ContractionError::Dimension { .. })
+            Err(CollocationError::Dimension { .. })
         ));
         let c3 = DMatrix::identity(3, 3);
         assert!(matches!(
             solve_stein(&a, 0.9, &c3),
-            Err(ContractionError::Dimension { .. })
+            Err(CollocationError::Dimension { .. })
         ));
         let mut nan = a.clone();
         nan[(0, 1)] = f64::NAN;
         assert!(matches!(
             solve_stein(&nan, 0.9, &c),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         assert!(matches!(
             solve_stein(&a, -1.0, &c),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         let asym = DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0]);
         assert!(matches!(
             solve_stein(&a, 0.8, &asym),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
     }
 
     // ---------------------------------------------------------------- input validation
 
-    fn a5_problem(support: f64) -> Result<CollocationProblem, ContractionError> {
+    fn a5_problem(support: f64) -> Result<CollocationProblem, CollocationError> {
         CollocationProblem::with_identity(Wendland::default_k3(2, support)?, 0.9)
     }
 
@@ -208,28 +208,28 @@ mod collocation {
         for rho in [0.0, -0.5, 1.5, f64::NAN] {
             assert!(matches!(
                 CollocationProblem::with_identity(k, rho),
-                Err(ContractionError::BadParameter { .. })
+                Err(CollocationError::BadParameter { .. })
             ));
         }
         let indefinite = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]);
         assert!(matches!(
             CollocationProblem::new(k, 0.9, indefinite),
-            Err(ContractionError::Singular { .. })
+            Err(CollocationError::Singular { .. })
         ));
         let asym = DMatrix::from_row_slice(2, 2, &[1.0, 0.2, 0.0, 1.0]);
         assert!(matches!(
             CollocationProblem::new(k, 0.9, asym),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         assert!(matches!(
             CollocationProblem::new(k, 0.9, DMatrix::identity(3, 3)),
-            Err(ContractionError::Dimension { .. })
+            Err(CollocationError::Dimension { .. })
         ));
         let mut nan = DMatrix::identity(2, 2);
         nan[(1, 1)] = f64::INFINITY;
         assert!(matches!(
             CollocationProblem::new(k, 0.9, nan),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         // ρ = 1 (the paper's presumed form) is allowed.
         CollocationProblem::with_identity(k, 1.0)?;
@@ -271,12 +271,12 @@ mod collocation {
     #[test]
     fn build_rejects_degenerate_and_non_finite_input() -> R {
         let p = a5_problem(2.0)?;
-        let s = SolverSettings::default();
+        let s = CollocationSettings::default();
         let build =
             |nodes: &[DVector<f64>]| CollocatedMetric::build(SineQuadraticMap, p.clone(), nodes, s);
         assert!(matches!(
             build(&[]),
-            Err(ContractionError::Dimension {
+            Err(CollocationError::Dimension {
                 expected: 1,
                 got: 0,
                 ..
@@ -284,19 +284,19 @@ mod collocation {
         ));
         assert!(matches!(
             build(&[v2(0.0, 1.0), v2(0.5, 0.5), v2(0.0, 1.0)]),
-            Err(ContractionError::BadParameter { value, .. }) if value == 0.0
+            Err(CollocationError::BadParameter { value, .. }) if value == 0.0
         ));
         assert!(matches!(
             build(&[v2(0.0, 1.0), v2(0.0, 1.0 + 1e-12)]),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         assert!(matches!(
             build(&[v2(0.0, f64::NAN)]),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         assert!(matches!(
             build(&[DVector::from_column_slice(&[1.0, 2.0, 3.0])]),
-            Err(ContractionError::Dimension {
+            Err(CollocationError::Dimension {
                 expected: 2,
                 got: 3,
                 ..
@@ -306,25 +306,25 @@ mod collocation {
         let lin3 = LinearMap::new(DMatrix::identity(3, 3) * 0.5)?;
         assert!(matches!(
             CollocatedMetric::build(lin3, p.clone(), &[v2(0.0, 0.0)], s),
-            Err(ContractionError::Dimension { .. })
+            Err(CollocationError::Dimension { .. })
         ));
         // Non-finite and wrong-size map values.
         assert!(matches!(
             CollocatedMetric::build(NanMap, p.clone(), &[v2(-1.0, 0.0), v2(1.0, 0.0)], s),
-            Err(ContractionError::BadParameter { name: "f(x)", .. })
+            Err(CollocationError::BadParameter { name: "f(x)", .. })
         ));
         assert!(matches!(
             CollocatedMetric::build(BadJacobian, p.clone(), &[v2(-1.0, 0.0)], s),
-            Err(ContractionError::Dimension { what: "Df(x)", .. })
+            Err(CollocationError::Dimension { what: "Df(x)", .. })
         ));
         // Invalid settings.
-        let bad = SolverSettings {
+        let bad = CollocationSettings {
             pivot_rel_tol: f64::NAN,
             ..s
         };
         assert!(matches!(
             CollocatedMetric::build(SineQuadraticMap, p.clone(), &[v2(0.0, 0.0)], bad),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         Ok(())
     }
@@ -337,7 +337,7 @@ mod collocation {
             SineQuadraticMap,
             p,
             &omega.grid(4)?,
-            SolverSettings::default(),
+            CollocationSettings::default(),
         )?;
         let beta = metric.coefficients().to_vec();
         let n0 = metric.n_points();
@@ -345,17 +345,17 @@ mod collocation {
         let dup = metric.nodes()[3].clone();
         assert!(matches!(
             metric.grow(std::slice::from_ref(&dup)),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         // Above the duplicate tolerance but numerically dependent (1e-8 × support): Singular.
         let near = &dup + v2(2e-8, 0.0);
         assert!(matches!(
             metric.grow(std::slice::from_ref(&near)),
-            Err(ContractionError::Singular { .. })
+            Err(CollocationError::Singular { .. })
         ));
         assert!(matches!(
             metric.grow_by_rebuild(&[near]),
-            Err(ContractionError::Singular { .. })
+            Err(CollocationError::Singular { .. })
         ));
         assert_eq!(metric.n_points(), n0);
         assert_eq!(metric.coefficients(), beta.as_slice());
@@ -368,7 +368,7 @@ mod collocation {
     #[test]
     fn single_and_collinear_node_sets_work() -> R {
         let p = a5_problem(2.0)?;
-        let s = SolverSettings::default();
+        let s = CollocationSettings::default();
         let one = CollocatedMetric::build(SineQuadraticMap, p.clone(), &[v2(0.3, -0.4)], s)?;
         assert_eq!(one.n_unknowns(), 3);
         assert!(one.residual_at_nodes()? < 1e-12);
@@ -393,23 +393,23 @@ mod collocation {
             SineQuadraticMap,
             p,
             &omega.grid(3)?,
-            SolverSettings::default(),
+            CollocationSettings::default(),
         )?;
         assert!(matches!(
             metric.metric(&v2(f64::NAN, 0.0)),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         assert!(matches!(
             metric.metric(&DVector::zeros(3)),
-            Err(ContractionError::Dimension { .. })
+            Err(CollocationError::Dimension { .. })
         ));
         assert!(matches!(
             check_certificate(&metric, &[]),
-            Err(ContractionError::Dimension { .. })
+            Err(CollocationError::Dimension { .. })
         ));
         assert!(matches!(
             check_certificate(&metric, &[v2(0.0, f64::INFINITY)]),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         let bad = RefinementParams {
             points_per_step: 0,
@@ -417,11 +417,11 @@ mod collocation {
         };
         assert!(matches!(
             refine(metric.clone(), &omega.grid(5)?, &[], &bad),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         assert!(matches!(
             refine(metric, &[], &[], &RefinementParams::for_spacing(1.0)),
-            Err(ContractionError::Dimension { .. })
+            Err(CollocationError::Dimension { .. })
         ));
         Ok(())
     }
@@ -437,23 +437,23 @@ mod collocation {
         assert!(g.iter().all(|x| omega.contains(x)));
         assert!(matches!(
             omega.grid(1),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         assert!(matches!(
             BoxDomain::new(vec![0.0], vec![0.0]),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         assert!(matches!(
             BoxDomain::new(vec![0.0, f64::NAN], vec![1.0, 1.0]),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         assert!(matches!(
             BoxDomain::new(vec![], vec![]),
-            Err(ContractionError::Dimension { .. })
+            Err(CollocationError::Dimension { .. })
         ));
         assert!(matches!(
             BoxDomain::cube(1.0, 8)?.grid(1000),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         Ok(())
     }
@@ -473,15 +473,15 @@ mod collocation {
         let indefinite = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]);
         assert!(matches!(
             metric_ellipse(&indefinite, 1.0),
-            Err(ContractionError::Singular { .. })
+            Err(CollocationError::Singular { .. })
         ));
         assert!(matches!(
             metric_ellipse(&DMatrix::identity(3, 3), 1.0),
-            Err(ContractionError::Dimension { .. })
+            Err(CollocationError::Dimension { .. })
         ));
         assert!(matches!(
             metric_ellipse(&DMatrix::identity(2, 2), 0.0),
-            Err(ContractionError::BadParameter { .. })
+            Err(CollocationError::BadParameter { .. })
         ));
         Ok(())
     }
@@ -509,7 +509,7 @@ mod collocation {
             }
             let kernel = Wendland::default_k3(2, support).map_err(|e| TestCaseError::fail(e.to_string()))?;
             let problem = CollocationProblem::with_identity(kernel, rho).map_err(|e| TestCaseError::fail(e.to_string()))?;
-            let metric = CollocatedMetric::build(SineQuadraticMap, problem, &nodes, SolverSettings::default())
+            let metric = CollocatedMetric::build(SineQuadraticMap, problem, &nodes, CollocationSettings::default())
                 .map_err(|e| TestCaseError::fail(e.to_string()))?;
             let res = metric.residual_at_nodes().map_err(|e| TestCaseError::fail(e.to_string()))?;
             prop_assert!(res < 1e-9, "residual at nodes {res}");
