@@ -4,7 +4,7 @@
 //!
 //! `--metric analytic` runs [`LorenzExperiment`]'s analytic metric and potential, `--metric
 //! sdp` (cargo feature `sdp`) the SDP metric P̃ in the straightening coordinates with its
-//! potential, and `--metric nn` the learned networks of [`tiltlab_contraction::learned`]
+//! potential, and `--metric nn` the learned networks of [`tiltlab_contraction::lorenz::learned`]
 //! (trained, or loaded with `--load-nn`): the loop runs with the learned metric and potentials
 //! at κ = ρ/2, and the learned certificate is reported honestly (negative margins included).
 
@@ -15,10 +15,12 @@ use serde_json::{Value, json};
 use tiltlab_contraction::certificate::{
     CertificateOptions, Samples, assumption_5_3_2, certify, output_integrability,
 };
-use tiltlab_contraction::controllers::{ClosedLoopRun, LorenzExperiment};
-use tiltlab_contraction::learned::{LearnedLorenz, LearnedLorenzConfig, train_lorenz};
-use tiltlab_contraction::lorenz::{LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin};
-use tiltlab_contraction::{CertificateReport, Check};
+use tiltlab_contraction::controllers::ClosedLoopRun;
+use tiltlab_contraction::lorenz::{
+    LearnedLorenz, LearnedLorenzConfig, LorenzExperiment, LorenzRegressor, THETA_TRUE_ONE,
+    THETA_TRUE_TWO, psi_sin, train_lorenz,
+};
+use tiltlab_contraction::{CertificateReport, ConditionCheck};
 
 use crate::cli::{LorenzArgs, LorenzLoop, LorenzMetricArg};
 
@@ -61,7 +63,7 @@ fn margin_key(name: &str) -> &'static str {
         .map_or("other_margin", |(_, key)| key)
 }
 
-fn check_json(c: &Check) -> Value {
+fn check_json(c: &ConditionCheck) -> Value {
     json!({ "name": c.name, "margin": c.margin, "at": c.at, "holds": c.holds })
 }
 
@@ -170,15 +172,14 @@ fn analytic_certificate(
 /// P̃ e₁ ∥ e₁, so that u_f(y) = p̃₁₁ y is exact) and puts the metric into `ex`.
 #[cfg(feature = "sdp")]
 fn solve_sdp(ex: &mut LorenzExperiment, output_feedback: bool) -> Result<Value> {
-    use tiltlab_contraction::sdp::{
-        MetricObjective, MetricSdpOptions, SolverSettings, lorenz_metric_sdp, lorenz_sdp_samples,
-    };
+    use tiltlab_contraction::lorenz::{lorenz_metric_sdp, lorenz_sdp_samples};
+    use tiltlab_contraction::sdp::{MetricObjective, MetricSdpOptions, SdpSettings};
     let samples = lorenz_sdp_samples(201)?;
     let options = MetricSdpOptions {
         lambda: ex.lambda,
         objective: MetricObjective::MinConditionNumber { rho: ex.rho },
         margin: 10.0,
-        settings: SolverSettings::default(),
+        settings: SdpSettings::default(),
         decouple: output_feedback.then_some(0),
     };
     let sol = lorenz_metric_sdp(&ex.system, &samples, &options)?;
@@ -250,7 +251,7 @@ fn learned_networks(
             .map_err(|e| anyhow::anyhow!("--save-nn {}: {e}", path.display()))?;
     }
     let c = l.metric.constants();
-    let summary = |s: &tiltlab_contraction::learned::TrainingSummary| {
+    let summary = |s: &tiltlab_contraction::lorenz::learned::TrainingSummary| {
         json!({
             "returned_epoch": s.returned_epoch,
             "training_loss": s.training_loss,

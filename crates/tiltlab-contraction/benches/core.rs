@@ -6,8 +6,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tiltlab_contraction::certificate::{CertificateOptions, certify};
-use tiltlab_contraction::controllers::LorenzExperiment;
-use tiltlab_contraction::lorenz::psi_sin;
+use tiltlab_contraction::lorenz::{LorenzExperiment, psi_sin};
 
 fn closed_loop(c: &mut Criterion) {
     let ex = LorenzExperiment::thesis_choice();

@@ -55,8 +55,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, Vector3};
 use std::hint::black_box;
-use tiltlab_contraction::lorenz::{Lorenz, psi_sin};
-use tiltlab_contraction::metric::LorenzMetric;
+use tiltlab_contraction::lorenz::{Lorenz, LorenzMetric, psi_sin};
 use tiltlab_contraction::nn::{
     Adam, AdamConfig, Condition, Constants, METRIC_DATA, METRIC_INIT, MetricGradient,
     MetricNetwork, MetricSample, Parametrisation, PotentialInput, PotentialNetwork,

@@ -1,7 +1,7 @@
 //! Certificate reports: the conditions of thesis Ch. 5 checked pointwise over a sample set or
 //! a grid, each reduced to its worst margin and where it occurs.
 //!
-//! Every [`Check`] has a signed `margin` (positive means the condition holds there, with that
+//! Every [`ConditionCheck`] has a signed `margin` (positive means the condition holds there, with that
 //! much slack), the sample `at` = (x₁, …, xₙ, t) where the worst margin occurs, and `holds` =
 //! `margin ≥ 0`. NaN margins count as the worst and fail. This is a pointwise check on the
 //! samples, not a proof over the region between them (as in `contraction-notes.md` A5).
@@ -39,7 +39,7 @@ use rayon::prelude::*;
 
 use crate::ContractionError;
 use crate::metric::{
-    FeedbackPotential, Metric, OutputPotential, lie_derivative, symmetric_eigenvalues,
+    ContractionMetric, FeedbackPotential, OutputPotential, lie_derivative, symmetric_eigenvalues,
 };
 use crate::system::{
     ControlAffine, FnField, MatchedUncertainty, VectorField, input_field, reference_field,
@@ -48,7 +48,7 @@ use crate::system::{
 
 /// One checked condition: its worst margin over the samples and where it occurs.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Check {
+pub struct ConditionCheck {
     /// The condition and its thesis number.
     pub name: String,
     /// Worst (smallest) signed margin over the samples; positive means the condition holds.
@@ -59,9 +59,9 @@ pub struct Check {
     pub holds: bool,
 }
 
-impl Check {
+impl ConditionCheck {
     fn new(name: impl Into<String>, margin: f64, at: Vec<f64>) -> Self {
-        Check {
+        ConditionCheck {
             name: name.into(),
             margin,
             at,
@@ -74,7 +74,7 @@ impl Check {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CertificateReport {
     /// The checks, in the order they were made.
-    pub checks: Vec<Check>,
+    pub checks: Vec<ConditionCheck>,
 }
 
 impl CertificateReport {
@@ -84,19 +84,19 @@ impl CertificateReport {
     }
 
     /// The first check whose name starts with `prefix`.
-    pub fn get(&self, prefix: &str) -> Option<&Check> {
+    pub fn get(&self, prefix: &str) -> Option<&ConditionCheck> {
         self.checks.iter().find(|c| c.name.starts_with(prefix))
     }
 
     /// The check with the smallest margin (NaN first).
-    pub fn worst(&self) -> Option<&Check> {
+    pub fn worst(&self) -> Option<&ConditionCheck> {
         self.checks
             .iter()
             .min_by(|a, b| worse_first(a.margin, b.margin))
     }
 
     /// Appends a check.
-    pub fn push(&mut self, check: Check) {
+    pub fn push(&mut self, check: ConditionCheck) {
         self.checks.push(check);
     }
 }
@@ -267,8 +267,12 @@ where
         )
 }
 
-/// Runs `margin` over the samples and packs the worst value into a [`Check`].
-fn check_over<const N: usize, F>(name: impl Into<String>, samples: &Samples<N>, margin: F) -> Check
+/// Runs `margin` over the samples and packs the worst value into a [`ConditionCheck`].
+fn check_over<const N: usize, F>(
+    name: impl Into<String>,
+    samples: &Samples<N>,
+    margin: F,
+) -> ConditionCheck
 where
     F: Fn(&SVector<f64, N>, f64) -> f64 + Sync,
 {
@@ -278,7 +282,7 @@ where
         .get(i)
         .map(|(x, t)| location(x, *t))
         .unwrap_or_default();
-    Check::new(name, m, at)
+    ConditionCheck::new(name, m, at)
 }
 
 /// Largest eigenvalue of the symmetric part.
@@ -300,9 +304,9 @@ pub fn positive_definiteness<Mt, const N: usize>(
     metric: &Mt,
     samples: &Samples<N>,
     p_lower: f64,
-) -> Check
+) -> ConditionCheck
 where
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
 {
     check_over("pd (5.14b lower): λ_min(M) − p̲", samples, |x, t| {
         symmetric_eigenvalues(&metric.metric(x, t))[0] - p_lower
@@ -310,9 +314,13 @@ where
 }
 
 /// (5.14b) upper bound: margin p̄ − max λ_max(M).
-pub fn upper_bound<Mt, const N: usize>(metric: &Mt, samples: &Samples<N>, p_upper: f64) -> Check
+pub fn upper_bound<Mt, const N: usize>(
+    metric: &Mt,
+    samples: &Samples<N>,
+    p_upper: f64,
+) -> ConditionCheck
 where
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
 {
     check_over(
         "bounded (5.14b upper): p̄ − λ_max(M)",
@@ -325,7 +333,7 @@ where
 /// of (5.14b) on them.
 pub fn metric_bounds<Mt, const N: usize>(metric: &Mt, samples: &Samples<N>) -> (f64, f64)
 where
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
 {
     let (lo, _) = worst_over(samples, |x, t| {
         symmetric_eigenvalues(&metric.metric(x, t))[0]
@@ -339,7 +347,7 @@ pub fn euclidean_contraction<F, const N: usize>(
     field: &F,
     samples: &Samples<N>,
     lambda: f64,
-) -> Check
+) -> ConditionCheck
 where
     F: VectorField<N> + Sync + ?Sized,
 {
@@ -356,9 +364,9 @@ pub fn metric_contraction<Mt, F, const N: usize>(
     field: &F,
     samples: &Samples<N>,
     lambda: f64,
-) -> Check
+) -> ConditionCheck
 where
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
     F: VectorField<N> + Sync + ?Sized,
 {
     check_over("metric contraction (5.9)", samples, |x, t| {
@@ -378,7 +386,7 @@ fn lmi_5_14a<S, Mt, F, const N: usize, const M: usize, const P: usize>(
 ) -> SMatrix<f64, N, N>
 where
     S: ControlAffine<N, M, P> + ?Sized,
-    Mt: Metric<N> + ?Sized,
+    Mt: ContractionMetric<N> + ?Sized,
     F: Fn(f64) -> SVector<f64, M> + ?Sized,
 {
     let p = metric.metric(x, t);
@@ -395,10 +403,10 @@ pub fn assumption_5_2_1<S, Mt, F, const N: usize, const M: usize, const P: usize
     samples: &Samples<N>,
     rho: f64,
     lambda: f64,
-) -> Check
+) -> ConditionCheck
 where
     S: ControlAffine<N, M, P> + Sync + ?Sized,
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
     F: Fn(f64) -> SVector<f64, M> + Sync + ?Sized,
 {
     check_over(
@@ -433,10 +441,10 @@ pub fn assumption_5_3_2<
     samples: &Samples<N>,
     rho: f64,
     lambda: f64,
-) -> Check
+) -> ConditionCheck
 where
     S: ControlAffine<N, M, P> + Sync + ?Sized,
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
     U: MatchedUncertainty<N, M, D> + Sync + ?Sized,
     F: Fn(f64) -> SVector<f64, M> + Sync + ?Sized,
 {
@@ -460,10 +468,10 @@ pub fn killing<S, Mt, const N: usize, const M: usize, const P: usize>(
     metric: &Mt,
     samples: &Samples<N>,
     tolerance: f64,
-) -> Check
+) -> ConditionCheck
 where
     S: ControlAffine<N, M, P> + Sync + ?Sized,
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
 {
     check_over(
         format!("Killing (5.15), tolerance {tolerance:e}"),
@@ -492,10 +500,10 @@ pub fn integrability<S, Mt, U, const N: usize, const M: usize, const P: usize>(
     potential: &U,
     samples: &Samples<N>,
     tolerance: f64,
-) -> Check
+) -> ConditionCheck
 where
     S: ControlAffine<N, M, P> + Sync + ?Sized,
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
     U: FeedbackPotential<N, M> + Sync + ?Sized,
 {
     check_over(
@@ -519,7 +527,7 @@ fn output_residual<S, Mt, U, const N: usize, const M: usize, const P: usize>(
 ) -> SMatrix<f64, M, N>
 where
     S: ControlAffine<N, M, P> + ?Sized,
-    Mt: Metric<N> + ?Sized,
+    Mt: ContractionMetric<N> + ?Sized,
     U: OutputPotential<P, M> + ?Sized,
 {
     potential.gradient(&system.output(x), t) * system.output_jacobian(x)
@@ -533,10 +541,10 @@ pub fn output_integrability<S, Mt, U, const N: usize, const M: usize, const P: u
     potential: &U,
     samples: &Samples<N>,
     tolerance: f64,
-) -> Check
+) -> ConditionCheck
 where
     S: ControlAffine<N, M, P> + Sync + ?Sized,
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
     U: OutputPotential<P, M> + Sync + ?Sized,
 {
     check_over(
@@ -573,10 +581,10 @@ pub fn theorem_5_4_2<S, Mt, U, const N: usize, const M: usize, const P: usize>(
     samples: &Samples<N>,
     rho: f64,
     lambda: f64,
-) -> (Theorem542Bound, [Check; 2])
+) -> (Theorem542Bound, [ConditionCheck; 2])
 where
     S: ControlAffine<N, M, P> + Sync + ?Sized,
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
     U: OutputPotential<P, M> + Sync + ?Sized,
 {
     let (neg_delta, i_delta) = worst_over(samples, |x, t| {
@@ -604,12 +612,12 @@ where
     (
         bound,
         [
-            Check::new(
+            ConditionCheck::new(
                 "Thm 5.4.2 as printed: λ/(ρḡ) − δ",
                 delta_max_printed - delta,
                 at.clone(),
             ),
-            Check::new(
+            ConditionCheck::new(
                 "Thm 5.4.2 corrected: 2λp̲/(ρp̄ḡ) − δ",
                 delta_max_corrected - delta,
                 at,
@@ -648,7 +656,7 @@ pub fn certify<S, Mt, U, F, const N: usize, const M: usize, const P: usize>(
 ) -> CertificateReport
 where
     S: ControlAffine<N, M, P> + Sync + ?Sized,
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
     U: FeedbackPotential<N, M> + Sync + ?Sized,
     F: Fn(f64) -> SVector<f64, M> + Sync + ?Sized,
 {
@@ -709,7 +717,7 @@ pub fn required_rho<S, Mt, F, const N: usize, const M: usize, const P: usize>(
 ) -> Result<f64, ContractionError>
 where
     S: ControlAffine<N, M, P> + Sync + ?Sized,
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
     F: Fn(f64) -> SVector<f64, M> + Sync + ?Sized,
 {
     if !(rho_max.is_finite() && rho_max > 0.0) {

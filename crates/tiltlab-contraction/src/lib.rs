@@ -3,18 +3,20 @@
 //! Contraction theory of thesis Ch. 5 (see `contraction-notes.md`):
 //!
 //! - [`system`] — control-affine systems ẋ = f(x, t) + g(x, t) u, y = h(x), with Jacobians;
-//! - [`lorenz`] — the Lorenz system (5.34) preset;
-//! - [`metric`] — contraction metrics M(x) behind one interface (analytic Lorenz metric);
+//! - [`metric`] — contraction metrics M(x) behind one interface;
 //! - [`certificate`] — condition checks with worst margin and location ("certificate report");
-//! - [`controllers`] — synchronisation (5.13), adaptive (5.20), output feedback (5.37);
-//! - [`learned`] — the learned Lorenz controllers of §5.4.5 (metric and controller networks
-//!   trained, closed loops run with them, their certificate);
+//! - [`controllers`] — synchronisation (5.13), adaptive (5.20), output feedback (5.37), and
+//!   the generic closed loops that run them;
+//! - [`lorenz`] — the Lorenz case study: the system (5.34) and its straightening
+//!   coordinates, the analytic metric, the experiment of §5.3.2/§5.4.5, the learned
+//!   controllers of §5.4.5 and (feature `sdp`) the Lorenz SDP pieces;
 //! - [`nn`] — neural-network metrics and controllers (§5.4.4): hand-written MLP with exact
 //!   JVPs, metric loss (5.52)–(5.53) with learnable ρ, λ, ε, p̲, controller loss (5.54),
 //!   Adam/AdamW, seeded training, JSON weights.
 //! - `sdp` (opt-in cargo feature `sdp`; links the system OpenBLAS, apt `libopenblas-dev`) —
 //!   the convex route: Clarabel SDPs for a constant metric in straightening coordinates
-//!   satisfying (5.14a) at sampled points, and the Lyapunov LMI.
+//!   satisfying (5.14a) at sampled points, and the Lyapunov LMI (generic; the Lorenz
+//!   instance is `lorenz::sdp`).
 //!
 //! The meshless collocation of discrete-time metrics (App. B) is the crate
 //! `tiltlab-collocation`.
@@ -23,7 +25,6 @@
 
 pub mod certificate;
 pub mod controllers;
-pub mod learned;
 pub mod lorenz;
 pub mod metric;
 pub mod nn;
@@ -31,13 +32,12 @@ pub mod nn;
 pub mod sdp;
 pub mod system;
 
-pub use certificate::{CertificateReport, Check, Samples};
+pub use certificate::{CertificateReport, ConditionCheck, Samples};
 pub use controllers::{
-    AdaptiveController, ClosedLoopRun, LorenzExperiment, OutputFeedbackController,
-    SynchronisationController,
+    AdaptiveController, ClosedLoopRun, OutputFeedbackController, SynchronisationController,
 };
-pub use lorenz::{Lorenz, LorenzRegressor};
-pub use metric::{FeedbackPotential, LorenzMetric, Metric, OutputPotential};
+pub use lorenz::{Lorenz, LorenzExperiment, LorenzMetric, LorenzRegressor};
+pub use metric::{ContractionMetric, FeedbackPotential, OutputPotential};
 pub use system::{ControlAffine, MatchedUncertainty, VectorField};
 
 /// Why a contraction computation was refused or failed.

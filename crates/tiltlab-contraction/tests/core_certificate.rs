@@ -8,13 +8,12 @@ use tiltlab_contraction::certificate::{
     euclidean_contraction, killing, metric_bounds, metric_contraction, output_integrability,
     required_rho, theorem_5_4_2,
 };
-use tiltlab_contraction::controllers::{
-    LorenzExperiment, SynchronisationController, synchronisation_field,
-};
+use tiltlab_contraction::controllers::{SynchronisationController, synchronisation_field};
 use tiltlab_contraction::lorenz::{
-    Lorenz, LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin,
+    Lorenz, LorenzExperiment, LorenzMetric, LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO,
+    psi_sin,
 };
-use tiltlab_contraction::metric::{ConstantMetric, FeedbackPotential, LorenzMetric};
+use tiltlab_contraction::metric::{ConstantMetric, FeedbackPotential};
 use tiltlab_contraction::system::{ControlAffine, drift_field};
 
 fn options(ex: &LorenzExperiment, metric: &LorenzMetric) -> CertificateOptions {

@@ -5,11 +5,11 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 use tiltlab_contraction::ContractionError;
 use tiltlab_contraction::controllers::{
-    AdaptiveController, DecayWindow, LorenzExperiment, NoisySettings, OutputFeedbackController,
-    SimSettings, SynchronisationController, fit_decay_rate, simulate_output_feedback_noisy,
+    AdaptiveController, DecayWindow, NoisySettings, OutputFeedbackController, SimSettings,
+    SynchronisationController, fit_decay_rate, simulate_output_feedback_noisy,
     simulate_synchronisation, tight_dopri5_settings,
 };
-use tiltlab_contraction::lorenz::psi_sin;
+use tiltlab_contraction::lorenz::{LorenzExperiment, psi_sin};
 use tiltlab_sim::{Dopri5, Rk4};
 
 /// Below this the error is at the integrator's floor; bounds are checked above it.

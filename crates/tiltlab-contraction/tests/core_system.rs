@@ -7,10 +7,10 @@ use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 use tiltlab_contraction::ContractionError;
 use tiltlab_contraction::lorenz::{
-    Lorenz, LorenzRegressor, dphi, dphi_inverse, phi, phi_inverse, psi_sin,
+    Lorenz, LorenzMetric, LorenzRegressor, dphi, dphi_inverse, phi, phi_inverse, psi_sin,
 };
 use tiltlab_contraction::metric::{
-    ConstantMetric, FeedbackPotential, LorenzMetric, Metric, lie_derivative, lie_derivative_fd,
+    ConstantMetric, ContractionMetric, FeedbackPotential, lie_derivative, lie_derivative_fd,
     symmetric_eigenvalues,
 };
 use tiltlab_contraction::system::{
@@ -39,7 +39,7 @@ fn state() -> impl Strategy<Value = Vector3<f64>> {
 /// exercise the generic route.
 struct WobblyMetric;
 
-impl Metric<3> for WobblyMetric {
+impl ContractionMetric<3> for WobblyMetric {
     fn metric(&self, x: &Vector3<f64>, t: f64) -> Matrix3<f64> {
         let a = Matrix3::new(
             2.0 + x[0].sin(),

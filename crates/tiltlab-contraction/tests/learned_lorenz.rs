@@ -3,8 +3,9 @@
 //! learned certificate reports its margins; the bundle round-trips through JSON.
 
 use tiltlab_contraction::ContractionError;
-use tiltlab_contraction::controllers::LorenzExperiment;
-use tiltlab_contraction::learned::{LearnedLorenz, LearnedLorenzConfig, train_lorenz};
+use tiltlab_contraction::lorenz::{
+    LearnedLorenz, LearnedLorenzConfig, LorenzExperiment, train_lorenz,
+};
 use tiltlab_contraction::nn::FormatError;
 
 fn experiment() -> LorenzExperiment {

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 use tiltlab_contraction::lorenz::psi_sin;
-use tiltlab_contraction::metric::{FeedbackPotential, Metric};
+use tiltlab_contraction::metric::{ContractionMetric, FeedbackPotential};
 use tiltlab_contraction::nn::{
     Condition, Constants, FormatError, MetricNetwork, NeuralMetric, NeuralPotential,
     Parametrisation, PotentialInput, PotentialNetwork,

@@ -4,8 +4,8 @@
 
 use nalgebra::{DMatrix, SVector, Vector3};
 use tiltlab_contraction::certificate::{Samples, assumption_5_2_1, killing, positive_definiteness};
-use tiltlab_contraction::lorenz::{Lorenz, psi_sin};
-use tiltlab_contraction::metric::{FeedbackPotential, LorenzMetric, Metric, OutputPotential};
+use tiltlab_contraction::lorenz::{Lorenz, LorenzMetric, psi_sin};
+use tiltlab_contraction::metric::{ContractionMetric, FeedbackPotential, OutputPotential};
 use tiltlab_contraction::nn::{
     Activation, Condition, Constants, MetricGradient, MetricNetwork, MetricSample, Mlp,
     NeuralMetric, NeuralPotential, Parametrisation, PotentialInput, PotentialNetwork,

@@ -8,8 +8,8 @@ use nalgebra::{Matrix2, SMatrix, SVector, Vector1, Vector2, Vector3};
 use tiltlab_contraction::certificate::{
     CertificateOptions, Samples, certify, integrability, metric_bounds, output_integrability,
 };
-use tiltlab_contraction::lorenz::{Lorenz, psi_sin};
-use tiltlab_contraction::metric::{LorenzMetric, Metric};
+use tiltlab_contraction::lorenz::{Lorenz, LorenzMetric, psi_sin};
+use tiltlab_contraction::metric::ContractionMetric;
 use tiltlab_contraction::nn::{
     Constants, ConstantsTraining, MetricTrainingConfig, PotentialTrainingConfig, SampleConfig,
     StateDistribution, train_feedback_potential, train_metric, train_output_potential,

@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, Matrix2, Matrix3};
 use tiltlab_contraction::ContractionError;
 use tiltlab_contraction::metric::symmetric_eigenvalues;
-use tiltlab_contraction::sdp::{LmiProgram, SdpStatus, SolverSettings, lyapunov_sdp};
+use tiltlab_contraction::sdp::{LmiProgram, SdpSettings, SdpStatus, lyapunov_sdp};
 
 fn m2(a: f64, b: f64, c: f64) -> DMatrix<f64> {
     DMatrix::from_row_slice(2, 2, &[a, b, b, c])
@@ -19,7 +19,7 @@ fn sdp_off_diagonal_entries_follow_clarabels_scaled_triangle() {
     prog.set_cost(&[1.0]).expect("cost");
     prog.add_lmi(m2(0.0, 1.0, 0.0), vec![(0, m2(1.0, 0.0, 1.0))])
         .expect("block");
-    let sol = prog.solve(&SolverSettings::default()).expect("solve");
+    let sol = prog.solve(&SdpSettings::default()).expect("solve");
     assert_eq!(sol.status, SdpStatus::Solved);
     assert!((sol.y[0] - 1.0).abs() < 1e-6, "{sol:?}");
     // max y  s.t. [[1, y], [y, 2]] ⪰ 0  →  y = √2 (y enters off the diagonal only).
@@ -27,7 +27,7 @@ fn sdp_off_diagonal_entries_follow_clarabels_scaled_triangle() {
     prog.set_cost(&[-1.0]).expect("cost");
     prog.add_lmi(m2(1.0, 0.0, 2.0), vec![(0, m2(0.0, 1.0, 0.0))])
         .expect("block");
-    let sol = prog.solve(&SolverSettings::default()).expect("solve");
+    let sol = prog.solve(&SdpSettings::default()).expect("solve");
     assert_eq!(sol.status, SdpStatus::Solved);
     assert!((sol.y[0] - 2f64.sqrt()).abs() < 1e-6, "{sol:?}");
     println!(
@@ -66,12 +66,12 @@ fn sdp_bad_programs_are_refused() {
     ));
     // No constraints yet.
     assert!(matches!(
-        prog.solve(&SolverSettings::default()),
+        prog.solve(&SdpSettings::default()),
         Err(ContractionError::BadParameter { .. })
     ));
-    let bad = SolverSettings {
+    let bad = SdpSettings {
         tolerance: 0.0,
-        ..SolverSettings::default()
+        ..SdpSettings::default()
     };
     assert!(lyapunov_sdp(&Matrix2::<f64>::identity(), 0.0, 0.0, &bad).is_err());
     assert!(
@@ -79,7 +79,7 @@ fn sdp_bad_programs_are_refused() {
             &Matrix2::<f64>::identity(),
             0.0,
             -1.0,
-            &SolverSettings::default()
+            &SdpSettings::default()
         )
         .is_err()
     );
@@ -89,7 +89,7 @@ fn sdp_bad_programs_are_refused() {
 fn sdp_lyapunov_lmi_of_a_stable_system_is_solved_and_checks_out() {
     let a = stable_a();
     let lambda = 0.3;
-    let sol = lyapunov_sdp(&a, lambda, 1e-3, &SolverSettings::default()).expect("solve");
+    let sol = lyapunov_sdp(&a, lambda, 1e-3, &SdpSettings::default()).expect("solve");
     println!(
         "3×3 Lyapunov LMI: {:?}, t = {:.4}, {} iterations, {:?} (clarabel), {:?} (wall)",
         sol.status, sol.condition_bound, sol.iterations, sol.solve_time, sol.wall_time
@@ -119,7 +119,7 @@ fn sdp_lyapunov_lmi_of_a_stable_system_is_solved_and_checks_out() {
 fn sdp_infeasible_lyapunov_lmis_are_a_status() {
     // Unstable A: no constant metric makes it contract.
     let unstable = Matrix3::new(0.2, 1.0, 0.0, 0.0, -1.0, 2.0, 0.0, 0.0, -2.0);
-    let sol = lyapunov_sdp(&unstable, 0.0, 1e-3, &SolverSettings::default()).expect("solve");
+    let sol = lyapunov_sdp(&unstable, 0.0, 1e-3, &SdpSettings::default()).expect("solve");
     println!(
         "unstable A: {:?} after {} iterations, {:?}",
         sol.status, sol.iterations, sol.solve_time
@@ -136,8 +136,8 @@ fn sdp_infeasible_lyapunov_lmis_are_a_status() {
         .fold(f64::NEG_INFINITY, f64::max);
     let lambda_feasible = -slowest - 0.05;
     let lambda_infeasible = -slowest + 0.05;
-    let ok = lyapunov_sdp(&a, lambda_feasible, 0.0, &SolverSettings::default()).expect("solve");
-    let bad = lyapunov_sdp(&a, lambda_infeasible, 0.0, &SolverSettings::default()).expect("solve");
+    let ok = lyapunov_sdp(&a, lambda_feasible, 0.0, &SdpSettings::default()).expect("solve");
+    let bad = lyapunov_sdp(&a, lambda_infeasible, 0.0, &SdpSettings::default()).expect("solve");
     println!(
         "max Re eig(A) = {slowest:.4}: λ = {lambda_feasible:.4} → {:?} (t = {:.1}), λ = {lambda_infeasible:.4} → {:?}",
         ok.status, ok.condition_bound, bad.status

@@ -10,12 +10,14 @@
 
 use nalgebra::{Matrix3, SMatrix, Vector3};
 use tiltlab_contraction::certificate::{Samples, required_rho};
-use tiltlab_contraction::lorenz::{Lorenz, psi_sin};
-use tiltlab_contraction::metric::{FeedbackPotential, LorenzMetric, Metric};
+use tiltlab_contraction::lorenz::{
+    Lorenz, LorenzMetric, LorenzStraightening, lorenz_certificate, lorenz_metric_sdp,
+    lorenz_sdp_samples, psi_sin,
+};
+use tiltlab_contraction::metric::{ContractionMetric, FeedbackPotential};
 use tiltlab_contraction::sdp::{
-    LorenzStraightening, MetricObjective, MetricSdpOptions, MetricSdpSolution, SdpStatus,
-    SolverSettings, StraightenedMetric, Straightening, lorenz_certificate, lorenz_metric_sdp,
-    lorenz_sdp_samples, straightened_metric_sdp,
+    MetricObjective, MetricSdpOptions, MetricSdpSolution, SdpSettings, SdpStatus,
+    StraightenedMetric, Straightening, straightened_metric_sdp,
 };
 use tiltlab_contraction::{CertificateReport, ContractionError, LorenzExperiment};
 
@@ -29,7 +31,7 @@ fn options(objective: MetricObjective, margin: f64) -> MetricSdpOptions {
         lambda: LAMBDA,
         objective,
         margin,
-        settings: SolverSettings::default(),
+        settings: SdpSettings::default(),
         decouple: None,
     }
 }

@@ -7,7 +7,7 @@
 //! - [`mlp`] — [`Mlp`]: tanh hidden layers, linear output, batched forward with K tangents
 //!   (JVPs ∂net/∂x · v), reverse pass through primal and tangents;
 //! - [`metric_net`] — [`MetricNetwork`] (upper-triangle output, P = UᵀU + δI by default or the
-//!   thesis's direct (5.51)), [`NeuralMetric`] (a [`crate::metric::Metric`]), the loss
+//!   thesis's direct (5.51)), [`NeuralMetric`] (a [`crate::metric::ContractionMetric`]), the loss
 //!   [`metric_loss`] with its gradient;
 //! - [`potential_net`] — [`PotentialNetwork`], [`NeuralPotential`] (a
 //!   [`crate::metric::FeedbackPotential`] and [`crate::metric::OutputPotential`]), the loss

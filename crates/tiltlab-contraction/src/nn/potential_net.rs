@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use tiltlab_sim::rng::Stream;
 
 use crate::ContractionError;
-use crate::metric::{FeedbackPotential, Metric, OutputPotential};
+use crate::metric::{ContractionMetric, FeedbackPotential, OutputPotential};
 use crate::nn::mlp::{Activation, Mlp};
 use crate::system::ControlAffine;
 
@@ -276,7 +276,7 @@ impl<const N: usize, const M: usize> PotentialSample<N, N, M> {
     ) -> Self
     where
         S: ControlAffine<N, M, P> + ?Sized,
-        Mt: Metric<N> + ?Sized,
+        Mt: ContractionMetric<N> + ?Sized,
     {
         PotentialSample {
             input: x,
@@ -298,7 +298,7 @@ impl<const P: usize, const N: usize, const M: usize> PotentialSample<P, N, M> {
     ) -> Self
     where
         S: ControlAffine<N, M, P> + ?Sized,
-        Mt: Metric<N> + ?Sized,
+        Mt: ContractionMetric<N> + ?Sized,
     {
         PotentialSample {
             input: system.output(&x),

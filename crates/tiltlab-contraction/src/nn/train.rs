@@ -53,7 +53,7 @@ use rayon::prelude::*;
 use tiltlab_sim::rng::{Purpose, Stream};
 
 use crate::ContractionError;
-use crate::metric::Metric;
+use crate::metric::ContractionMetric;
 use crate::nn::metric_net::{
     Condition, Constants, MetricGradient, MetricLoss, MetricNetwork, MetricSample, NeuralMetric,
     Parametrisation, metric_conditions, metric_loss,
@@ -825,7 +825,7 @@ fn train_potential<const IN: usize, const N: usize, const M: usize>(
 
 /// Trains the state-feedback potential u_f(x) on (5.54) with y = x, i.e. on the
 /// integrability condition (5.16) ∂u_f/∂x = gᵀP, against the frozen `metric` (any
-/// [`Metric`], e.g. a [`NeuralMetric`] or the analytic one).
+/// [`ContractionMetric`], e.g. a [`NeuralMetric`] or the analytic one).
 ///
 /// # Errors
 /// As [`train_metric`].
@@ -838,7 +838,7 @@ pub fn train_feedback_potential<S, Mt, const N: usize, const M: usize, const P: 
 ) -> Result<PotentialTraining<N, M>, ContractionError>
 where
     S: ControlAffine<N, M, P> + Sync + ?Sized,
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
 {
     config.validate(N)?;
     let points = sample_points::<N>(&config.samples, config.seed, POTENTIAL_DATA)?;
@@ -863,7 +863,7 @@ pub fn train_output_potential<S, Mt, const N: usize, const M: usize, const P: us
 ) -> Result<PotentialTraining<P, M>, ContractionError>
 where
     S: ControlAffine<N, M, P> + Sync + ?Sized,
-    Mt: Metric<N> + Sync + ?Sized,
+    Mt: ContractionMetric<N> + Sync + ?Sized,
 {
     config.validate(N)?;
     let points = sample_points::<N>(&config.samples, config.seed, POTENTIAL_DATA)?;

@@ -3,8 +3,10 @@
 
 use serde_json::{Value, json};
 use tiltlab_contraction::ContractionError;
-use tiltlab_contraction::controllers::{ClosedLoopRun, LorenzExperiment};
-use tiltlab_contraction::lorenz::{LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO};
+use tiltlab_contraction::controllers::ClosedLoopRun;
+use tiltlab_contraction::lorenz::{
+    LorenzExperiment, LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO,
+};
 
 use super::util::{
     BOUND_FLOOR, Source, StateCurve, at, certificate, curve, experiment, log10_pos, phase_picture,

@@ -19,7 +19,7 @@
 //!
 //! # Choices
 //!
-//! - **Experiment**: [`LorenzExperiment::thesis_choice`](tiltlab_contraction::controllers::LorenzExperiment::thesis_choice)
+//! - **Experiment**: [`LorenzExperiment::thesis_choice`](tiltlab_contraction::lorenz::LorenzExperiment::thesis_choice)
 //!   (none of these are in the thesis): analytic metric P = DΦᵀP̃DΦ with P̃ = diag(1, 0.02, 0.02)
 //!   and u_f = x₁ (state) / u_f(y) = y, y = x₁ (output) instead of the learned networks;
 //!   λ = 2, ρ = 1000, κ = 500, Γ = 100 I (the thesis prints Γ = I), ψ(t) = sin t,
@@ -41,7 +41,7 @@
 //!   ellipse level r for every frame, set so that the final frame's largest semi-axis is 0.45 of
 //!   the 0.4 frame spacing.
 //! - **Learned networks** (`-nn` ids; the thesis's own route, §5.4.4–5.4.5):
-//!   [`tiltlab_contraction::learned`] trains the metric 𝒫(x) on (5.52)–(5.53), then u_f(x) and
+//!   [`tiltlab_contraction::lorenz::learned`] trains the metric 𝒫(x) on (5.52)–(5.53), then u_f(x) and
 //!   u_f(y), y = x₁, on (5.54) against the frozen metric, on x ~ U(certificate box), seed 3,
 //!   once per process (shared by every `-nn` figure); the loops use the learned ρ, λ and
 //!   κ = ρ/2. Default size 2×64 tanh, 50 epochs (tens of seconds); `cargo xtask
@@ -412,7 +412,8 @@ mod tests {
         assert!(l.keys().all(|k| a.contains_key(k)), "{l:?} vs {a:?}");
         // The weights load back into the same networks.
         let text = std::fs::read_to_string(d.join("networks.json")).expect("networks");
-        let back = tiltlab_contraction::learned::LearnedLorenz::from_json(&text).expect("load");
+        let back =
+            tiltlab_contraction::lorenz::learned::LearnedLorenz::from_json(&text).expect("load");
         assert_eq!(
             back.kappa,
             cert["constants"]["kappa"].as_f64().expect("kappa")

@@ -2,7 +2,8 @@
 //! conditions, noise-free and with measurement and input noise.
 
 use serde_json::{Value, json};
-use tiltlab_contraction::controllers::{ClosedLoopRun, LorenzExperiment};
+use tiltlab_contraction::controllers::ClosedLoopRun;
+use tiltlab_contraction::lorenz::LorenzExperiment;
 
 use super::util::{
     BOUND_FLOOR, Source, StateCurve, at, certificate, curve, log10_pos, phase_picture, segments,

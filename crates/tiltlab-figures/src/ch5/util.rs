@@ -9,9 +9,13 @@ use tiltlab_contraction::certificate::{
     CertificateOptions, Samples, Theorem542Bound, assumption_5_3_2, certify, output_integrability,
     required_rho, theorem_5_4_2,
 };
-use tiltlab_contraction::controllers::{ClosedLoopRun, LorenzExperiment};
-use tiltlab_contraction::learned::{LearnedLorenz, LearnedLorenzConfig, Stage, train_lorenz};
-use tiltlab_contraction::lorenz::{LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin};
+use tiltlab_contraction::controllers::ClosedLoopRun;
+use tiltlab_contraction::lorenz::learned::{
+    LearnedLorenz, LearnedLorenzConfig, Stage, train_lorenz,
+};
+use tiltlab_contraction::lorenz::{
+    LorenzExperiment, LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin,
+};
 use tiltlab_contraction::{CertificateReport, ContractionError};
 
 use crate::FigureError;
@@ -868,7 +872,7 @@ pub(crate) fn write_learned(
 }
 
 /// A training summary as JSON.
-fn summary_json(s: &tiltlab_contraction::learned::TrainingSummary) -> Value {
+fn summary_json(s: &tiltlab_contraction::lorenz::learned::TrainingSummary) -> Value {
     json!({
         "epochs": s.epochs,
         "returned_epoch": s.returned_epoch,

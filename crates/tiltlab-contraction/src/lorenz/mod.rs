@@ -1,5 +1,13 @@
-//! The Lorenz system with input of thesis (5.34), its straightening coordinates and the
-//! structured uncertainty of §5.3.2.
+//! The Lorenz case study of thesis Ch. 5: the Lorenz system with input (5.34), its
+//! straightening coordinates and the structured uncertainty of §5.3.2 (this module), and
+//! everything built on them for the Lorenz runs:
+//!
+//! - [`metric`] — the analytic Killing metric [`LorenzMetric`] and its output potential;
+//! - [`experiment`] — [`LorenzExperiment`], every choice the thesis leaves open for the runs of
+//!   §5.3.2 and §5.4.5, and the closed loops run with them;
+//! - [`learned`] — the learned Lorenz controllers of §5.4.4–5.4.5 ([`LearnedLorenz`]);
+//! - `sdp` (feature `sdp`) — the straightened-metric SDP for the Lorenz system: its
+//!   straightening, samples and certificate.
 //!
 //! # The system (5.34a), exactly as printed
 //!
@@ -27,7 +35,7 @@
 //!
 //! In ξ the input field is the constant e₁, so every constant metric P̃ in ξ pulls back to an
 //! exact Killing metric P(x) = DΦᵀ P̃ DΦ (5.15) with exactly integrable u_f = e₁ᵀ P̃ Φ(x)
-//! (5.16); see [`crate::metric::LorenzMetric`].
+//! (5.16); see [`LorenzMetric`].
 //!
 //! # Uncertainty (§5.3.2)
 //!
@@ -49,6 +57,18 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector1, Vector3};
 
 use crate::ContractionError;
 use crate::system::{ControlAffine, MatchedUncertainty};
+
+pub mod experiment;
+pub mod learned;
+pub mod metric;
+#[cfg(feature = "sdp")]
+pub mod sdp;
+
+pub use experiment::LorenzExperiment;
+pub use learned::{LearnedLorenz, LearnedLorenzConfig, train_lorenz};
+pub use metric::{LorenzMetric, LorenzOutputPotential};
+#[cfg(feature = "sdp")]
+pub use sdp::{LorenzStraightening, lorenz_certificate, lorenz_metric_sdp, lorenz_sdp_samples};
 
 /// True parameter of the one-parameter case (our choice; the thesis gives none).
 pub const THETA_TRUE_ONE: [f64; 1] = [1.0];

@@ -29,13 +29,13 @@
 //! margin is −δ, never positive for a learned potential), and Thm 5.4.2's admissible residual
 //! against δ (as printed and corrected). Negative margins are reported as they are.
 
+use super::{LorenzExperiment, psi_sin};
 use crate::ContractionError;
 use crate::certificate::{
     CertificateOptions, CertificateReport, Samples, certify, metric_bounds, output_integrability,
     theorem_5_4_2,
 };
-use crate::controllers::{ClosedLoopRun, LorenzExperiment};
-use crate::lorenz::psi_sin;
+use crate::controllers::ClosedLoopRun;
 use crate::nn::{
     FormatError, MetricNetwork, MetricTrainingConfig, NeuralMetric, NeuralPotential,
     PotentialNetwork, PotentialTrainingConfig, SampleConfig, StateDistribution,
@@ -167,7 +167,7 @@ pub struct TrainingSummary {
 /// The trained networks and the gain of the learned Lorenz controllers.
 #[derive(Debug, Clone)]
 pub struct LearnedLorenz {
-    /// The metric 𝒫 (a [`crate::metric::Metric`]) with its learned ρ, λ, ε, p̲.
+    /// The metric 𝒫 (a [`crate::metric::ContractionMetric`]) with its learned ρ, λ, ε, p̲.
     pub metric: NeuralMetric<3, 1>,
     /// u_f(x) for (5.13)/(5.20).
     pub feedback: NeuralPotential<3, 1>,
