@@ -40,8 +40,13 @@ pub use lorenz::{Lorenz, LorenzExperiment, LorenzMetric, LorenzRegressor};
 pub use metric::{ContractionMetric, FeedbackPotential, OutputPotential};
 pub use system::{ControlAffine, MatchedUncertainty, VectorField};
 
-/// Why a contraction computation was refused or failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// Why a contraction computation was refused or failed: the crate's one error type. The
+/// network-file errors of [`nn::format`] convert into it ([`ContractionError::Format`]).
+///
+/// Equality compares the variants' data; two [`ContractionError::Format`] values are equal
+/// only when they share the same underlying [`nn::FormatError`] (it holds a
+/// `serde_json::Error`, which has no equality).
+#[derive(Debug, Clone, thiserror::Error)]
 #[non_exhaustive]
 pub enum ContractionError {
     /// A parameter is non-finite or out of its range.
@@ -81,4 +86,53 @@ pub enum ContractionError {
     /// A closed-loop integration failed.
     #[error(transparent)]
     Integration(#[from] tiltlab_sim::StepFailure),
+    /// Saving or loading network weights failed (JSON, format tag or version, an
+    /// inconsistent file).
+    #[error(transparent)]
+    Format(std::sync::Arc<nn::FormatError>),
+}
+
+impl From<nn::FormatError> for ContractionError {
+    fn from(e: nn::FormatError) -> Self {
+        ContractionError::Format(std::sync::Arc::new(e))
+    }
+}
+
+impl PartialEq for ContractionError {
+    fn eq(&self, other: &Self) -> bool {
+        use ContractionError as E;
+        match (self, other) {
+            (
+                E::BadParameter { name, value, why },
+                E::BadParameter {
+                    name: n,
+                    value: v,
+                    why: w,
+                },
+            ) => name == n && value == v && why == w,
+            (
+                E::Dimension {
+                    what,
+                    expected,
+                    got,
+                },
+                E::Dimension {
+                    what: w,
+                    expected: e,
+                    got: g,
+                },
+            ) => what == w && expected == e && got == g,
+            (E::Singular { what }, E::Singular { what: w }) => what == w,
+            (
+                E::NotConverged { what, iterations },
+                E::NotConverged {
+                    what: w,
+                    iterations: i,
+                },
+            ) => what == w && iterations == i,
+            (E::Integration(a), E::Integration(b)) => a == b,
+            (E::Format(a), E::Format(b)) => std::sync::Arc::ptr_eq(a, b),
+            _ => false,
+        }
+    }
 }
