@@ -24,8 +24,10 @@ pub const MAX_ROTORS: usize = 16;
 /// Which sign pattern κ_i (spin direction, +1 = CCW) the rotors follow by default.
 ///
 /// The thesis text says κ_i = (−1)^i (§1.2.2) but its printed matrix (2.2b) has κ₁ = +1,
-/// κ₂ = −1, i.e. κ_i = (−1)^(i+1) (1-based i). SPEC-NOTES: use (2.2b)'s convention by default.
-/// Every polytope metric is invariant under the choice (tested in `tiltlab-polytope`).
+/// κ₂ = −1, i.e. κ_i = (−1)^(i+1) (1-based i); the default is (2.2b)'s convention
+/// (docs/decisions.md, "Spin directions κ"). The polytope metrics are invariant under the
+/// choice only at β = 0: flipping every κ mirrors the platform, so metrics(Text; α, β) =
+/// metrics(PrintedMatrix; −α, β) (tested in `tiltlab-polytope`'s `metrics` module).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SpinConvention {
     /// κ_i = (−1)^(i+1): rotor 1 CCW, as printed in (2.2b). The default.
