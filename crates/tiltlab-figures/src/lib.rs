@@ -41,9 +41,6 @@ pub enum FigureError {
     /// Saving learned networks failed.
     #[error("learned networks: {0}")]
     Format(#[from] tiltlab_contraction::nn::FormatError),
-    /// A closed form rejected its parameters.
-    #[error("closed form: {0}")]
-    ClosedForm(#[from] tiltlab_polytope::closed_form::ClosedFormError),
     /// Writing a file failed.
     #[error("cannot write {}: {source}", path.display())]
     Io {

@@ -1,7 +1,8 @@
 //! Closed forms of thesis Chapter 2 for the α-tilted star hexarotor (β = 0).
 //!
-//! This module is self-contained (only `std`): it is the analytic yardstick against which the
-//! general polytope routes (hull, clipping) are checked, and the source of Table 2.3.
+//! This module is self-contained (only `std` and the crate's error type, [`PolytopeError`]): it
+//! is the analytic yardstick against which the general polytope routes (hull, clipping) are
+//! checked, and the source of Table 2.3.
 //!
 //! # Model
 //!
@@ -100,7 +101,8 @@
 //! zero volume, the section is the point `0`).
 
 use std::f64::consts::FRAC_PI_2;
-use std::fmt;
+
+use crate::error::PolytopeError;
 
 /// √3 (`std::f64::consts::SQRT_3` is not stable).
 const SQRT_3: f64 = 1.732_050_807_568_877_2;
@@ -113,43 +115,6 @@ pub const THESIS_GRAVITY: f64 = 9.81;
 
 /// Standard gravity `g₀` \[m/s²\]; Table 2.3's printed `V_FBh` row matches it instead of 9.81.
 pub const STANDARD_GRAVITY: f64 = 9.806_65;
-
-/// Malformed input to the closed forms.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub enum ClosedFormError {
-    /// A parameter is NaN or infinite.
-    NonFinite {
-        /// Which input.
-        field: &'static str,
-        /// Offending value.
-        value: f64,
-    },
-    /// A parameter is outside its admissible range.
-    OutOfRange {
-        /// Which input.
-        field: &'static str,
-        /// Offending value.
-        value: f64,
-        /// Admissible range.
-        expected: &'static str,
-    },
-}
-
-impl fmt::Display for ClosedFormError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::NonFinite { field, value } => write!(f, "`{field}` is not finite (got {value})"),
-            Self::OutOfRange {
-                field,
-                value,
-                expected,
-            } => write!(f, "`{field}` = {value} is out of range: {expected}"),
-        }
-    }
-}
-
-impl std::error::Error for ClosedFormError {}
 
 /// Parameters of an α-tilted star hexarotor (β = 0, six equal rotors), §1.2.2 and (2.1).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,11 +134,11 @@ impl HexParams {
     ///
     /// # Errors
     ///
-    /// [`ClosedFormError::NonFinite`] if a field is NaN or infinite;
-    /// [`ClosedFormError::OutOfRange`] if `c_f`, `u_max` or `weight` is not positive, if `alpha`
+    /// [`PolytopeError::NonFinite`] if a field is NaN or infinite;
+    /// [`PolytopeError::OutOfRange`] if `c_f`, `u_max` or `weight` is not positive, if `alpha`
     /// is outside `[0, π/2)`, or if `c_f · u_max` exceeds [`MAX_THRUST_SCALE`] (so that volumes
     /// in N³ cannot overflow).
-    pub fn new(c_f: f64, u_max: f64, weight: f64, alpha: f64) -> Result<Self, ClosedFormError> {
+    pub fn new(c_f: f64, u_max: f64, weight: f64, alpha: f64) -> Result<Self, PolytopeError> {
         let params = Self {
             c_f,
             u_max,
@@ -188,15 +153,15 @@ impl HexParams {
     ///
     /// # Errors
     ///
-    /// As [`HexParams::new`], plus [`ClosedFormError::NonFinite`] /
-    /// [`ClosedFormError::OutOfRange`] for a non-finite or non-positive `mass` or `g`.
+    /// As [`HexParams::new`], plus [`PolytopeError::NonFinite`] /
+    /// [`PolytopeError::OutOfRange`] for a non-finite or non-positive `mass` or `g`.
     pub fn from_mass(
         c_f: f64,
         u_max: f64,
         mass: f64,
         g: f64,
         alpha: f64,
-    ) -> Result<Self, ClosedFormError> {
+    ) -> Result<Self, PolytopeError> {
         check_positive("mass", mass)?;
         check_positive("g", g)?;
         Self::new(c_f, u_max, mass * g, alpha)
@@ -208,7 +173,7 @@ impl HexParams {
     /// # Errors
     ///
     /// As [`HexParams::from_mass`] (only `g` and `alpha` can be wrong).
-    pub fn table_2_1(alpha: f64, g: f64) -> Result<Self, ClosedFormError> {
+    pub fn table_2_1(alpha: f64, g: f64) -> Result<Self, PolytopeError> {
         Self::from_mass(1.5e-3, 108.0 * 108.0, 3.5, g, alpha)
     }
 
@@ -217,13 +182,13 @@ impl HexParams {
     /// # Errors
     ///
     /// As [`HexParams::new`].
-    pub fn validate(&self) -> Result<(), ClosedFormError> {
+    pub fn validate(&self) -> Result<(), PolytopeError> {
         check_positive("c_f", self.c_f)?;
         check_positive("u_max", self.u_max)?;
         check_positive("weight", self.weight)?;
         check_finite("alpha", self.alpha)?;
         if !(0.0..FRAC_PI_2).contains(&self.alpha) {
-            return Err(ClosedFormError::OutOfRange {
+            return Err(PolytopeError::OutOfRange {
                 field: "alpha",
                 value: self.alpha,
                 expected: "0 ≤ α < π/2 rad (Γ_α)",
@@ -231,7 +196,7 @@ impl HexParams {
         }
         let scale = self.c_f * self.u_max;
         if !scale.is_finite() || scale > MAX_THRUST_SCALE {
-            return Err(ClosedFormError::OutOfRange {
+            return Err(PolytopeError::OutOfRange {
                 field: "c_f * u_max",
                 value: scale,
                 expected: "c_f·ū ≤ 1e100 N (MAX_THRUST_SCALE)",
@@ -252,20 +217,20 @@ impl HexParams {
     }
 }
 
-fn check_finite(field: &'static str, value: f64) -> Result<(), ClosedFormError> {
+fn check_finite(field: &'static str, value: f64) -> Result<(), PolytopeError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(ClosedFormError::NonFinite { field, value })
+        Err(PolytopeError::NonFinite { field, value })
     }
 }
 
-fn check_positive(field: &'static str, value: f64) -> Result<(), ClosedFormError> {
+fn check_positive(field: &'static str, value: f64) -> Result<(), PolytopeError> {
     check_finite(field, value)?;
     if value > 0.0 {
         Ok(())
     } else {
-        Err(ClosedFormError::OutOfRange {
+        Err(PolytopeError::OutOfRange {
             field,
             value,
             expected: "> 0",
@@ -563,7 +528,7 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    type TestResult = Result<(), ClosedFormError>;
+    type TestResult = Result<(), PolytopeError>;
 
     /// Closed form vs independent numerical route (the brief's 1e-9 relative).
     const RTOL: f64 = 1e-9;
@@ -787,7 +752,7 @@ mod tests {
     ];
 
     /// `(platform, α)` for α = 0.5°, 1.0°, …, 89.5°.
-    fn sweep() -> impl Iterator<Item = Result<HexParams, ClosedFormError>> {
+    fn sweep() -> impl Iterator<Item = Result<HexParams, PolytopeError>> {
         PLATFORMS.into_iter().flat_map(|(c_f, u_max, weight)| {
             (1..180).map(move |j| HexParams::new(c_f, u_max, weight, deg(0.5 * j as f64)))
         })
@@ -1056,7 +1021,7 @@ mod tests {
         ((value * scale).round() - (printed * scale).round()).abs() < 0.5
     }
 
-    fn table_2_3(g: f64) -> Result<[[f64; 5]; 5], ClosedFormError> {
+    fn table_2_3(g: f64) -> Result<[[f64; 5]; 5], PolytopeError> {
         let mut rows = [[0.0; 5]; 5];
         for (j, a) in TABLE_2_3_ALPHA_DEG.into_iter().enumerate() {
             let p = HexParams::table_2_1(deg(a), g)?;
@@ -1166,7 +1131,7 @@ mod tests {
                 v[field] = bad;
                 let err = HexParams::new(v[0], v[1], v[2], v[3]);
                 assert!(
-                    matches!(err, Err(ClosedFormError::NonFinite { .. })),
+                    matches!(err, Err(PolytopeError::NonFinite { .. })),
                     "field {field} = {bad}: {err:?}"
                 );
             }
@@ -1183,14 +1148,14 @@ mod tests {
             (1e60, 1e60, 1.0, 0.5, "c_f * u_max"),
         ] {
             match HexParams::new(c_f, u_max, weight, alpha) {
-                Err(ClosedFormError::OutOfRange { field: f, .. }) => assert_eq!(f, field),
+                Err(PolytopeError::OutOfRange { field: f, .. }) => assert_eq!(f, field),
                 other => panic!("expected OutOfRange for {field}, got {other:?}"),
             }
         }
         let err = HexParams::from_mass(1.0, 1.0, 1.0, f64::NAN, 0.5);
         assert!(matches!(
             err,
-            Err(ClosedFormError::NonFinite { field: "g", .. })
+            Err(PolytopeError::NonFinite { field: "g", .. })
         ));
         let msg =
             HexParams::new(1.0, 1.0, 1.0, 2.0).map_or_else(|e| e.to_string(), |_| String::new());

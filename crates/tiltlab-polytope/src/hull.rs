@@ -30,7 +30,7 @@
 //! same facets go through the builders of the parry attempt (the merged fan-triangle mesh, else
 //! the exact builder from the facet planes), each result held to the same two checks. If an
 //! input point was outside, the kernel runs once more with its visibility tolerance at the
-//! rounding level (1e−14 · scale, `HullScratch::compute_fine`: on near-flat sets with clustered
+//! rounding level (1e−14 · scale, `QuickhullScratch::compute_fine`: on near-flat sets with clustered
 //! points the usual 1e−11 can fold a sliver face) and that hull goes through the same checks,
 //! before the route moves on to parry. The kernel hulls every set this route calls 3-D (it
 //! declines only a simplex too thin for its predicates): flatness is decided once, here.
@@ -54,8 +54,9 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use parry3d_f64::math::Vector3 as PVec;
 
 use crate::error::{PolytopeError, finite};
-use crate::polytope::{FLAT_RTOL, GEOM_RTOL, Halfspace, MERGE_RTOL, Polytope, affine_dim, dedupe};
-use crate::quickhull::{HullScratch, Shape};
+use crate::geometry::{affine_dim, dedupe};
+use crate::polytope::{FLAT_RTOL, GEOM_RTOL, Halfspace, MERGE_RTOL, Polytope};
+use crate::quickhull::{QuickhullScratch, Shape};
 use crate::tri_hull::{Outcome, TriHull};
 
 /// Point-merging distances tried in turn (relative to the scale); a hull is accepted at the first
@@ -193,18 +194,51 @@ pub(crate) fn brute_force_planes(points: &[Vector3<f64>], tol: f64) -> Vec<Halfs
     planes
 }
 
+/// Working memory of the hull route: the in-house Quickhull's buffers and the triangulated
+/// volume kernel's buffers (no cache of earlier hulls: results depend on the points alone, never
+/// on what a scratch was used for before).
+///
+/// [`hull`], [`hull_volume`] and [`in_house_hull`] use one per thread; [`hull_with`],
+/// [`hull_volume_with`] and [`in_house_hull_with`] take one from the caller (to own the memory,
+/// e.g. one per worker of a pool that is not rayon's, or to keep it out of thread-local storage).
+/// The two give the same bits.
+#[derive(Debug, Clone)]
+pub struct HullScratch {
+    /// The in-house Quickhull's working memory.
+    quickhull: QuickhullScratch,
+    /// The triangulated volume kernel's buffers (used without its cache).
+    tri: TriHull,
+}
+
+impl HullScratch {
+    /// Empty working memory (it grows to the largest point set hulled, then allocates nothing
+    /// per call in the kernels).
+    pub fn new() -> Self {
+        Self {
+            quickhull: QuickhullScratch::new(),
+            tri: TriHull::new(),
+        }
+    }
+}
+
+impl Default for HullScratch {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 thread_local! {
-    /// Per-thread working memory of the in-house hull.
+    /// Per-thread working memory of [`hull`], [`hull_volume`] and [`in_house_hull`].
     static SCRATCH: RefCell<HullScratch> = RefCell::new(HullScratch::new());
 }
 
-/// The in-house attempt on prepared (merged, 3-D) points: the polytope if it passes validation,
-/// else the largest violation found (`None` if rejected before the point test).
-fn in_house_attempt(pts: &[Vector3<f64>], scale: f64, tol: f64) -> Result<Polytope, Option<f64>> {
+/// Runs `f` on this thread's [`HullScratch`] (a fresh one if it is in use, which nothing in the
+/// route does: the thread-local entries never re-enter).
+fn with_thread_scratch<T>(f: impl FnOnce(&mut HullScratch) -> T) -> T {
     SCRATCH.with(|cell| match cell.try_borrow_mut() {
-        Ok(mut s) => in_house_with(&mut s, pts, scale, tol),
+        Ok(mut s) => f(&mut s),
         // not reachable (nothing below re-enters the hull route), but never panic for it
-        Err(_) => in_house_with(&mut HullScratch::new(), pts, scale, tol),
+        Err(_) => f(&mut HullScratch::new()),
     })
 }
 
@@ -220,10 +254,10 @@ fn record(worst: &mut Option<f64>, w: f64) {
 
 /// The in-house attempt: the plain kernel first; if its hull leaves an input point outside (the
 /// point test, not a topology failure), once more with the kernel's visibility tolerance at the
-/// rounding level ([`HullScratch::compute_fine`]: sliver faces next to nearly coplanar points
+/// rounding level ([`QuickhullScratch::compute_fine`]: sliver faces next to nearly coplanar points
 /// fold without it), each result validated in full.
 fn in_house_with(
-    s: &mut HullScratch,
+    s: &mut QuickhullScratch,
     pts: &[Vector3<f64>],
     scale: f64,
     tol: f64,
@@ -235,10 +269,10 @@ fn in_house_with(
     }
 }
 
-/// One pass of [`in_house_with`]: the kernel (`fine`: [`HullScratch::compute_fine`]), then
+/// One pass of [`in_house_with`]: the kernel (`fine`: [`QuickhullScratch::compute_fine`]), then
 /// the builders.
 fn in_house_pass(
-    s: &mut HullScratch,
+    s: &mut QuickhullScratch,
     pts: &[Vector3<f64>],
     scale: f64,
     tol: f64,
@@ -271,7 +305,7 @@ fn in_house_pass(
     // the facet planes (if every point is inside them). The result must pass the same two
     // checks: every input point inside every facet, and the oriented boundary (stricter than
     // the parry route: the mesh builders re-orient triangles outward, which would hide a fold).
-    let accept = |s: &mut HullScratch, p: Polytope, worst: &mut Option<f64>| {
+    let accept = |s: &mut QuickhullScratch, p: Polytope, worst: &mut Option<f64>| {
         if s.count_violations(planes_of(&p), tol) > 0 {
             record(worst, s.worst_violation(planes_of(&p)));
             return None;
@@ -309,6 +343,17 @@ fn in_house_pass(
 /// in-house hull is rejected by validation (`max_violation` +∞ when rejected before the point
 /// test).
 pub fn in_house_hull(points: &[Vector3<f64>]) -> Result<(Polytope, HullInfo), PolytopeError> {
+    with_thread_scratch(|s| in_house_hull_with(s, points))
+}
+
+/// [`in_house_hull`] with caller-owned working memory (same bits).
+///
+/// # Errors
+/// As [`in_house_hull`].
+pub fn in_house_hull_with(
+    scratch: &mut HullScratch,
+    points: &[Vector3<f64>],
+) -> Result<(Polytope, HullInfo), PolytopeError> {
     for p in points {
         for v in p.iter() {
             finite("point", *v)?;
@@ -324,7 +369,7 @@ pub fn in_house_hull(points: &[Vector3<f64>]) -> Result<(Polytope, HullInfo), Po
     if dim < 3 {
         return Ok((Polytope::flat(&pts, scale), info));
     }
-    match in_house_attempt(&pts, scale, GEOM_RTOL * scale) {
+    match in_house_with(&mut scratch.quickhull, &pts, scale, GEOM_RTOL * scale) {
         Ok(p) => {
             info.route = HullRoute::InHouse;
             Ok((p, info))
@@ -357,6 +402,25 @@ fn prepare(points: &[Vector3<f64>], merge_rtol: f64) -> (Vec<Vector3<f64>>, f64,
 /// [`PolytopeError::NonFinite`] for non-finite coordinates; [`PolytopeError::HullFailed`] if
 /// no route produced a valid hull.
 pub fn hull(points: &[Vector3<f64>]) -> Result<(Polytope, HullInfo), PolytopeError> {
+    with_thread_scratch(|s| hull_with(s, points))
+}
+
+/// [`hull`] with caller-owned working memory instead of the per-thread one (same bits).
+///
+/// # Errors
+/// As [`hull`].
+pub fn hull_with(
+    scratch: &mut HullScratch,
+    points: &[Vector3<f64>],
+) -> Result<(Polytope, HullInfo), PolytopeError> {
+    hull_quickhull_with(&mut scratch.quickhull, points)
+}
+
+/// The route of [`hull`] on the Quickhull's working memory alone.
+fn hull_quickhull_with(
+    s: &mut QuickhullScratch,
+    points: &[Vector3<f64>],
+) -> Result<(Polytope, HullInfo), PolytopeError> {
     for p in points {
         for v in p.iter() {
             finite("point", *v)?;
@@ -366,7 +430,7 @@ pub fn hull(points: &[Vector3<f64>]) -> Result<(Polytope, HullInfo), PolytopeErr
     let mut last = None;
     let mut rejected = 0;
     for merge in MERGE_STEPS {
-        match hull_attempt(points, merge) {
+        match hull_attempt(s, points, merge) {
             Ok((p, mut info)) => {
                 info.rejected += rejected;
                 return Ok((p, info));
@@ -384,6 +448,7 @@ pub fn hull(points: &[Vector3<f64>]) -> Result<(Polytope, HullInfo), PolytopeErr
 }
 
 fn hull_attempt(
+    s: &mut QuickhullScratch,
     points: &[Vector3<f64>],
     merge_rtol: f64,
 ) -> Result<(Polytope, HullInfo), PolytopeError> {
@@ -398,7 +463,7 @@ fn hull_attempt(
     if dim < 3 {
         return Ok((Polytope::flat(&pts, scale), info));
     }
-    match in_house_attempt(&pts, scale, tol) {
+    match in_house_with(s, &pts, scale, tol) {
         Ok(p) => {
             info.route = HullRoute::InHouse;
             return Ok((p, info));
@@ -475,12 +540,6 @@ fn hull_attempt(
     })
 }
 
-thread_local! {
-    /// Per-thread working memory of the triangulated volume kernel of [`hull_volume`] (its
-    /// buffers only: that function does not use the kernel's cache).
-    static TRI_SCRATCH: RefCell<TriHull> = RefCell::new(TriHull::new());
-}
-
 /// Volume of the validated convex hull of `points` (units of the coordinates, cubed), without
 /// building the polytope: a triangulated boundary is built and **certified** for the points
 /// (every input point at most 1e−11 · scale above every face plane, the mean point inside every
@@ -500,12 +559,22 @@ thread_local! {
 /// [`PolytopeError::NonFinite`] for non-finite coordinates; [`PolytopeError::HullFailed`] as
 /// [`hull`].
 pub fn hull_volume(points: &[Vector3<f64>]) -> Result<(f64, HullInfo), PolytopeError> {
-    let outcome = TRI_SCRATCH.with(|cell| match cell.try_borrow_mut() {
-        Ok(mut s) => s.volume(points, false),
-        // not reachable (nothing below re-enters), but never panic for it
-        Err(_) => TriHull::new().volume(points, false),
-    });
-    finish_volume(points, outcome)
+    with_thread_scratch(|s| hull_volume_with(s, points))
+}
+
+/// [`hull_volume`] with caller-owned working memory instead of the per-thread one (same bits;
+/// the triangulated kernel's buffers only, as [`hull_volume`]: no cache of earlier hulls).
+///
+/// # Errors
+/// As [`hull_volume`].
+pub fn hull_volume_with(
+    scratch: &mut HullScratch,
+    points: &[Vector3<f64>],
+) -> Result<(f64, HullInfo), PolytopeError> {
+    let outcome = scratch.tri.volume(points, false);
+    finish_volume(points, outcome, || {
+        hull_quickhull_with(&mut scratch.quickhull, points)
+    })
 }
 
 /// [`hull_volume`] for a sequence of similar point sets (the cells of a sweep): the last few
@@ -538,14 +607,16 @@ impl VolumeCache {
     /// As [`hull_volume`].
     pub fn volume(&mut self, points: &[Vector3<f64>]) -> Result<(f64, HullInfo), PolytopeError> {
         let outcome = self.tri.volume(points, true);
-        finish_volume(points, outcome)
+        finish_volume(points, outcome, || hull(points))
     }
 }
 
 /// The kernel's outcome as a result: its volume, or the flat decision, or the full route.
+/// `full_route` is [`hull`] of `points` (on the caller's working memory).
 fn finish_volume(
     points: &[Vector3<f64>],
     outcome: Outcome,
+    full_route: impl FnOnce() -> Result<(Polytope, HullInfo), PolytopeError>,
 ) -> Result<(f64, HullInfo), PolytopeError> {
     let rejected = match outcome {
         Outcome::Volume(v) => {
@@ -583,11 +654,13 @@ fn finish_volume(
             return Ok((0.0, info));
         }
     }
-    let (p, mut info) = hull(points)?;
+    let (p, mut info) = full_route()?;
     info.rejected += rejected;
     Ok((p.volume(), info))
 }
 
+/// The constructions of [`Polytope`] that need the validated hull (the type and its builders
+/// know no hull: the hull route depends on them, never the reverse).
 impl Polytope {
     /// Validated convex hull of arbitrary points (the hull route, see [`hull`]).
     ///
@@ -595,6 +668,21 @@ impl Polytope {
     /// As [`hull`].
     pub fn from_points(points: &[Vector3<f64>]) -> Result<Polytope, PolytopeError> {
         hull(points).map(|(p, _)| p)
+    }
+
+    /// Intersection with the half-space `{x : n·x ≤ b}` (exact: kept vertices plus edge
+    /// crossings, with the half-space added to the H-representation). May be empty or flat.
+    /// Where the exact builder declines (tolerance trouble with nearly degenerate pieces), the
+    /// validated hull of the same points ([`hull`]), which is the same set.
+    ///
+    /// # Errors
+    /// Only [`PolytopeError::Inconsistent`] on an internal inconsistency, which would be a bug,
+    /// or [`PolytopeError::HullFailed`] from the fallback.
+    pub fn clip(&self, h: &Halfspace) -> Result<Polytope, PolytopeError> {
+        match self.clip_exact(h) {
+            Ok(p) => Ok(p),
+            Err(points) => hull(&points).map(|(p, _)| p),
+        }
     }
 }
 
@@ -637,6 +725,47 @@ mod tests {
         let b = Polytope::from_vertices_and_halfspaces(&pts, &brute_force_planes(&pts, 1e-12))
             .expect("brute");
         assert!((a.volume() - b.volume()).abs() < 1e-12 * a.volume());
+    }
+
+    /// The caller-owned entries give the same bits as the thread-local ones, with a fresh
+    /// scratch and with one reused across differently sized sets.
+    #[test]
+    fn scratch_entries_match_thread_local_ones() {
+        let mut reused = HullScratch::new();
+        for n in [4usize, 30, 9, 64, 12] {
+            let pts: Vec<Vector3<f64>> = (0..n)
+                .map(|k| {
+                    let t = k as f64 + 0.5 * n as f64;
+                    Vector3::new((t * 1.3).sin(), (t * 2.1).cos(), (t * 0.7).sin() * t.cos())
+                })
+                .collect();
+            let (a, ia) = hull(&pts).expect("hull");
+            for s in [&mut HullScratch::new(), &mut reused] {
+                let (b, ib) = hull_with(s, &pts).expect("hull_with");
+                assert_eq!((&a, ia), (&b, ib));
+                let (va, via) = hull_volume(&pts).expect("volume");
+                let (vb, vib) = hull_volume_with(s, &pts).expect("volume_with");
+                assert_eq!((va.to_bits(), via), (vb.to_bits(), vib));
+                let (c, ic) = in_house_hull(&pts).expect("in-house");
+                let (d, id) = in_house_hull_with(s, &pts).expect("in-house with");
+                assert_eq!((&c, ic), (&d, id));
+            }
+        }
+    }
+
+    /// The clip's exact part and its hull fallback (in this module) agree with the plain
+    /// arithmetic of a unit cube cut by `x + y + z ≤ 1.2`.
+    #[test]
+    fn clip_and_complement_sum_to_total() {
+        let c = crate::polytope::tests::cube(1.0);
+        let h = Halfspace::new(Vector3::new(1.0, 1.0, 1.0), 1.2).expect("valid");
+        let a = c.clip(&h).expect("clip");
+        let b = c.clip(&h.complement()).expect("clip");
+        assert!((a.volume() + b.volume() - 1.0).abs() < 1e-12);
+        // x+y+z ≥ 1.2 in the unit cube: 1 − IrwinHall₃(1.2) with F(s) = (−2s³+9s²−9s+3)/6.
+        let s: f64 = 1.2;
+        let cdf = (-2.0 * s.powi(3) + 9.0 * s * s - 9.0 * s + 3.0) / 6.0;
+        assert!((b.volume() - (1.0 - cdf)).abs() < 1e-12);
     }
 
     #[test]

@@ -37,9 +37,9 @@
 //!    removed from both polygons; a triangle left with two vertices by that (a sliver whose third
 //!    vertex lay on its opposite edge, merged with neither neighbour) is no facet and is
 //!    removed, its neighbours then meeting along the remaining edge. The facets' polygons
-//!    (outward normals, counter-clockwise seen from outside) are the output, as planes and vertex cycles ([`HullScratch::facet`]) or as
-//!    a [`crate::polytope::Polytope`] built from them directly ([`HullScratch::polytope`]); the
-//!    fan triangulation is built only on request ([`HullScratch::triangles`], for the fallback
+//!    (outward normals, counter-clockwise seen from outside) are the output, as planes and vertex cycles ([`QuickhullScratch::facet`]) or as
+//!    a [`crate::polytope::Polytope`] built from them directly ([`QuickhullScratch::polytope`]); the
+//!    fan triangulation is built only on request ([`QuickhullScratch::triangles`], for the fallback
 //!    builders).
 //!
 //! # Tolerances
@@ -50,7 +50,7 @@
 //! - Coplanar merging and the edge-point test at [`COPLANAR_RTOL`] · scale = 1e−10 · scale:
 //!   merged facets are planar to a tenth of the validation tolerance.
 //! - Left-out points ([`SKIP_RTOL`]): at most 1e−10 · scale outside.
-//! - [`HullScratch::compute_fine`] runs the same algorithm with ε = [`FINE_PLANE_RTOL`] · scale
+//! - [`QuickhullScratch::compute_fine`] runs the same algorithm with ε = [`FINE_PLANE_RTOL`] · scale
 //!   = 1e−14 · scale: with the usual ε a point up to ε above a horizon face can leave a sliver
 //!   cone face (height h ≪ length L) folded by ε, i.e. its plane tilted by ~ε/h, with points L
 //!   away ~ε·L/h outside it (1.7e−8 · scale measured on near-flat zero-moment polytopes). The
@@ -58,16 +58,16 @@
 //!
 //! # Validation contract
 //! Nothing here is returned to users unvalidated. The caller ([`crate::hull`]) first takes the
-//! polytope built straight from the merged facets ([`HullScratch::polytope`]); its boundary is
+//! polytope built straight from the merged facets ([`QuickhullScratch::polytope`]); its boundary is
 //! checked when it is built (`Polytope::check_oriented_boundary`: every facet vertex within
 //! `GEOM_RTOL · scale` of its plane, every polygon counter-clockwise about its outward normal,
 //! every directed edge once and its reverse once, V − E + F = 2), and it is accepted only if
 //! **every input point satisfies every facet inequality** within `GEOM_RTOL · scale`
-//! ([`HullScratch::count_violations`]). If not, the builders of the parry attempt get the same
+//! ([`QuickhullScratch::count_violations`]). If not, the builders of the parry attempt get the same
 //! facets — from the fan triangles (`Polytope::from_triangles_merged`: closed 2-manifold,
 //! V − E + F = 2, facet vertices on their planes), else from the facet planes
 //! (`from_vertices_and_halfspaces`) — and their results must pass the same point test and
-//! boundary check ([`HullScratch::oriented_surface`]; the mesh builder turns every triangle
+//! boundary check ([`QuickhullScratch::oriented_surface`]; the mesh builder turns every triangle
 //! outward, which would hide a fold and count its area with the wrong sign). Any failure sends
 //! the points on to the parry → rotated parry → brute-force chain. Numerical trouble inside the
 //! algorithm (a horizon or facet boundary that is not one simple cycle, a zero-area triangle) is
@@ -81,16 +81,16 @@
 //! visible faces' lists are walked, so an insertion pushes nothing but the new faces.
 
 //! # Allocation
-//! All working memory lives in a [`HullScratch`] that the caller keeps (the hull route holds one
+//! All working memory lives in a [`QuickhullScratch`] that the caller keeps (the hull route holds one
 //! per thread), so a sweep allocates nothing per hull here once the buffers have grown, except
-//! the returned [`crate::polytope::Polytope`] itself ([`HullScratch::polytope`]: its vertex list,
+//! the returned [`crate::polytope::Polytope`] itself ([`QuickhullScratch::polytope`]: its vertex list,
 //! its facet list and one index list per facet; the boundary check's buffers are in the
 //! scratch).
 
 use nalgebra::Vector3;
 
 use crate::PolytopeError;
-use crate::p3::{P3, cross, dot, initial_simplex, norm2, sub};
+use crate::geometry::{P3, cross, dot, initial_simplex, norm2, sub};
 use crate::polytope::{BoundaryScratch, Facet, Polytope};
 
 /// Relative visibility tolerance: a point counts as outside a face when its signed distance
@@ -105,7 +105,7 @@ pub(crate) const PLANE_RTOL: f64 = 1e-11;
 /// failed on them.
 pub(crate) const SIMPLEX_RTOL: f64 = 1e-10;
 
-/// Visibility tolerance of [`HullScratch::compute_fine`], relative to the scale: the rounding
+/// Visibility tolerance of [`QuickhullScratch::compute_fine`], relative to the scale: the rounding
 /// level of a signed distance (~1e−15 · scale) times ten.
 pub(crate) const FINE_PLANE_RTOL: f64 = 1e-14;
 
@@ -124,7 +124,7 @@ pub(crate) const MAX_POINTS: usize = 1 << 24;
 /// "No index" marker.
 const NONE: u32 = u32::MAX;
 
-/// Outcome of [`HullScratch::compute`] on finite input.
+/// Outcome of [`QuickhullScratch::compute`] on finite input.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Shape {
     /// A full-dimensional hull: facets and triangles are available from the scratch.
@@ -138,7 +138,7 @@ pub(crate) enum Shape {
     },
 }
 
-/// Failures of [`HullScratch::compute`].
+/// Failures of [`QuickhullScratch::compute`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum QuickhullError {
     /// A coordinate is NaN or infinite.
@@ -174,7 +174,7 @@ struct Face {
     off: f64,
     /// Twice the area.
     area2: f64,
-    /// Head of the outside-set list (into `HullScratch::next`).
+    /// Head of the outside-set list (into `QuickhullScratch::next`).
     head: u32,
     /// Farthest outside point and its distance.
     far: u32,
@@ -218,7 +218,7 @@ struct HorizonEdge {
 
 /// Reusable working memory and output of the in-house hull (see the module docs).
 #[derive(Debug, Default, Clone)]
-pub(crate) struct HullScratch {
+pub(crate) struct QuickhullScratch {
     /// Points in local (shifted) coordinates.
     p: Vec<P3>,
     /// Original coordinates, structure of arrays (for the validation sweep).
@@ -262,7 +262,7 @@ pub(crate) struct HullScratch {
     solid: bool,
 }
 
-impl HullScratch {
+impl QuickhullScratch {
     /// Empty scratch; buffers grow on first use and are kept.
     pub(crate) fn new() -> Self {
         Self::default()
@@ -1140,7 +1140,7 @@ mod tests {
 
     /// Every facet of the kernel's last hull: unit normal, ≥ 3 vertices on its plane, every
     /// input point inside within `tol`; returns the facet count.
-    fn check_kernel_facets(s: &HullScratch, points: &[Vector3<f64>], tol: f64) -> usize {
+    fn check_kernel_facets(s: &QuickhullScratch, points: &[Vector3<f64>], tol: f64) -> usize {
         for k in 0..s.facet_count() {
             let (n, b, verts) = s.facet(k);
             assert!((n.norm() - 1.0).abs() < 1e-12);
@@ -1190,7 +1190,7 @@ mod tests {
         for _ in 0..50 {
             pts.push(Vector3::new(rng.next(), rng.next(), rng.next()));
         }
-        let mut s = HullScratch::new();
+        let mut s = QuickhullScratch::new();
         assert_eq!(s.compute(&pts), Ok(Shape::Solid));
         assert_eq!(check_kernel_facets(&s, &pts, 1e-12), 6);
         for k in 0..6 {
@@ -1213,7 +1213,7 @@ mod tests {
             Vector3::new(0.0, 0.0, 1.0),
             Vector3::new(0.1, 0.1, 0.1),
         ];
-        let mut s = HullScratch::new();
+        let mut s = QuickhullScratch::new();
         assert_eq!(s.compute(&pts), Ok(Shape::Solid));
         assert_eq!(check_kernel_facets(&s, &pts, 1e-12), 4);
         assert_eq!(s.triangles().len(), 4);
@@ -1225,7 +1225,7 @@ mod tests {
     #[test]
     fn random_points_in_a_ball_match_parry_and_brute_force() {
         let mut rng = Rng(42);
-        let mut s = HullScratch::new();
+        let mut s = QuickhullScratch::new();
         for (trial, n) in [4usize, 5, 8, 13, 30, 64, 100, 300]
             .into_iter()
             .cycle()
@@ -1282,7 +1282,7 @@ mod tests {
                 Vector3::new(-1.0, 0.6, 1.4),
             ],
         ];
-        let mut s = HullScratch::new();
+        let mut s = QuickhullScratch::new();
         for (k, gens) in sets.iter().enumerate() {
             let pts = subset_sums(gens);
             assert_eq!(s.compute(&pts), Ok(Shape::Solid), "set {k}");
@@ -1358,7 +1358,7 @@ mod tests {
 
     #[test]
     fn degenerate_inputs_are_reported() {
-        let mut s = HullScratch::new();
+        let mut s = QuickhullScratch::new();
         let o = Vector3::zeros();
         assert_eq!(s.compute(&[]), Ok(Shape::Flat { dim: 0 }));
         assert_eq!(s.compute(&[o]), Ok(Shape::Flat { dim: 0 }));
@@ -1392,9 +1392,9 @@ mod tests {
             .iter()
             .map(|&n| (0..n).map(|_| rng.in_ball()).collect())
             .collect();
-        let mut reused = HullScratch::new();
+        let mut reused = QuickhullScratch::new();
         for pts in &sets {
-            let mut fresh = HullScratch::new();
+            let mut fresh = QuickhullScratch::new();
             assert_eq!(reused.compute(pts), Ok(Shape::Solid));
             assert_eq!(fresh.compute(pts), Ok(Shape::Solid));
             assert_eq!(reused.triangles(), fresh.triangles());
@@ -1405,7 +1405,7 @@ mod tests {
     #[test]
     fn validation_sweep_counts_violations() {
         let pts = cube_corners();
-        let mut s = HullScratch::new();
+        let mut s = QuickhullScratch::new();
         assert_eq!(s.compute(&pts), Ok(Shape::Solid));
         let planes = [(Vector3::x(), 1.0), (Vector3::x(), 0.5)];
         let many: Vec<(Vector3<f64>, f64)> =

@@ -16,8 +16,9 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 use tiltlab_model::Platform;
 
 use crate::PolytopeError;
+use crate::geometry::{affine_dim, dedupe};
 use crate::hull::{HullInfo, hull};
-use crate::polytope::{FLAT_RTOL, GEOM_RTOL, Halfspace, Polytope, affine_dim, dedupe};
+use crate::polytope::{FLAT_RTOL, GEOM_RTOL, Halfspace, Polytope};
 
 /// Largest number of box-slice solves allowed (C(n_active, r) · 2^(n_active − r)).
 pub const MAX_SLICE_SOLVES: usize = 5_000_000;

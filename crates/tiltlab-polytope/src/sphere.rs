@@ -265,7 +265,7 @@ pub fn max_hover_tilt(p: &Polytope, weight: f64) -> HoverTilt {
         let rc = (r * r - b * b).sqrt();
         let up = Vector3::z() - f.normal * f.normal.z;
         let dirs: Vec<Vector3<f64>> = if up.norm() < 1e-12 {
-            let (u, w) = crate::polytope::plane_basis(&f.normal);
+            let (u, w) = crate::geometry::plane_basis(&f.normal);
             vec![u, -u, w, -w]
         } else {
             let u = up.normalize();

@@ -60,7 +60,7 @@
 
 use nalgebra::Vector3;
 
-use crate::p3::{P3, cross, dot, initial_simplex, sub};
+use crate::geometry::{P3, cross, dot, initial_simplex, sub};
 use crate::polytope::{FLAT_RTOL, GEOM_RTOL};
 use crate::quickhull::PLANE_RTOL;
 

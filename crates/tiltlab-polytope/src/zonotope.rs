@@ -9,8 +9,9 @@ use nalgebra::Vector3;
 use tiltlab_model::Platform;
 
 use crate::PolytopeError;
+use crate::geometry::dedupe;
 use crate::hull::{HullInfo, VolumeCache, hull, hull_volume};
-use crate::polytope::{GEOM_RTOL, Halfspace, Polytope, dedupe};
+use crate::polytope::{GEOM_RTOL, Halfspace, Polytope};
 
 /// Exact zonotope volume `Σ_{i<j<k} |det(g_i, g_j, g_k)|` (N³ for force generators).
 /// Allocation-free; O(n³).
