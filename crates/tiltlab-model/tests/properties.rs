@@ -12,28 +12,26 @@
 
 #![allow(clippy::unwrap_used)]
 
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::PI;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use proptest::test_runner::{FileFailurePersistence, TestCaseError};
+use proptest::test_runner::TestCaseError;
 use tiltlab_model::dynamics::{
     self, ExternalWrench, QuatState, RigidBody, euler_derivative, quat_derivative,
     rotation_from_euler, rotation_from_quaternion,
 };
-use tiltlab_model::{Decomposition, EulerState, Platform, RotorOverride, SpinConvention};
+use tiltlab_model::{Decomposition, EulerState, Platform, RotorOverride};
+use tiltlab_testkit::{Spec, SpecSpace};
 
 const REGRESSIONS: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/tests/proptest-regressions/properties.txt"
 );
 
+/// [`tiltlab_testkit::config`] with this file's failure seeds.
 fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(REGRESSIONS))),
-        ..ProptestConfig::default()
-    }
+    tiltlab_testkit::config(REGRESSIONS, cases)
 }
 
 /// Hybrid comparison of matrices/vectors given as slices: `|got − want| ≤ atol + rtol·|want|`
@@ -67,130 +65,12 @@ fn close_all(
 }
 
 // ------------------------------------------------------------------------------------------
-// Strategies
+// Strategies (`tiltlab-testkit`: the model's platform space, with a drawn rotor height, a mass
+// of 3.5 kg and overrides of every field, the azimuth included)
 // ------------------------------------------------------------------------------------------
 
-fn edge_biased(lo: f64, hi: f64, centres: Vec<f64>) -> BoxedStrategy<f64> {
-    let near = (
-        prop::sample::select(centres.clone()),
-        any::<bool>(),
-        -12.0..-1.0f64,
-    )
-        .prop_map(move |(c, up, e)| {
-            let d = 10f64.powf(e);
-            (if up { c + d } else { c - d }).clamp(lo, hi)
-        });
-    prop_oneof![
-        6 => lo..=hi,
-        1 => prop::sample::select(centres),
-        3 => near,
-    ]
-    .boxed()
-}
-
-fn beta_strategy() -> BoxedStrategy<f64> {
-    edge_biased(-FRAC_PI_2, FRAC_PI_2, vec![-FRAC_PI_2, 0.0, FRAC_PI_2])
-}
-
-#[derive(Debug, Clone)]
-struct Spec {
-    n: usize,
-    alpha: f64,
-    beta: f64,
-    arm: f64,
-    height: f64,
-    c_f: f64,
-    c_tau: f64,
-    u_max: f64,
-    spin: SpinConvention,
-    overrides: Vec<(usize, RotorOverride)>,
-}
-
-impl Spec {
-    fn platform(&self) -> Platform {
-        let mut b = Platform::builder(self.n)
-            .cant(self.alpha)
-            .dihedral(self.beta)
-            .arm_length(self.arm)
-            .height(self.height)
-            .c_f(self.c_f)
-            .c_tau(self.c_tau)
-            .u_max(self.u_max)
-            .mass(3.5)
-            .spin_convention(self.spin);
-        for (i, ov) in &self.overrides {
-            b = b.rotor_override(*i, *ov);
-        }
-        b.build()
-            .expect("generated parameters are within the valid ranges")
-    }
-}
-
-fn override_strategy() -> impl Strategy<Value = RotorOverride> {
-    let w = 0.3;
-    (
-        prop::option::weighted(w, -PI..PI),
-        prop::option::weighted(w, edge_biased(0.0, PI, vec![0.0, FRAC_PI_2, PI])),
-        prop::option::weighted(w, beta_strategy()),
-        prop::option::weighted(w, 0.1..1.0f64),
-        prop::option::weighted(w, -0.1..0.1f64),
-        prop::option::weighted(w, 5e-4..5e-3f64),
-        prop::option::weighted(w, 0.0..2e-4f64),
-        prop::option::weighted(w, prop::sample::select(vec![-1.0, 1.0])),
-        prop::option::weighted(w, prop_oneof![1 => Just(0.0), 3 => 900.0..22_500.0f64]),
-    )
-        .prop_map(
-            |(azimuth, cant, dihedral, arm_length, height, c_f, c_tau, kappa, u_max)| {
-                RotorOverride {
-                    azimuth,
-                    cant,
-                    dihedral,
-                    arm_length,
-                    height,
-                    c_f,
-                    c_tau,
-                    kappa,
-                    u_max,
-                }
-            },
-        )
-}
-
 fn spec() -> impl Strategy<Value = Spec> {
-    (
-        3usize..=8,
-        0.1..1.0f64,
-        prop_oneof![3 => Just(0.0), 1 => -0.1..0.1f64],
-        5e-4..5e-3f64,
-        prop_oneof![1 => Just(0.0), 4 => 0.0..2e-4f64],
-        900.0..22_500.0f64,
-        prop_oneof![
-            Just(SpinConvention::PrintedMatrix),
-            Just(SpinConvention::Text)
-        ],
-    )
-        .prop_flat_map(|(n, arm, height, c_f, c_tau, u_max, spin)| {
-            let r = c_tau / (c_f * arm);
-            let (a1, a2) = (r.atan(), (1.0 / r).atan());
-            let centres = vec![0.0, FRAC_PI_2, PI, a1, PI - a1, a2, PI - a2];
-            (
-                edge_biased(0.0, PI, centres),
-                beta_strategy(),
-                prop::collection::vec((0..n, override_strategy()), 0..=2),
-            )
-                .prop_map(move |(alpha, beta, overrides)| Spec {
-                    n,
-                    alpha,
-                    beta,
-                    arm,
-                    height,
-                    c_f,
-                    c_tau,
-                    u_max,
-                    spin,
-                    overrides,
-                })
-        })
+    tiltlab_testkit::spec(SpecSpace::model())
 }
 
 // ------------------------------------------------------------------------------------------
