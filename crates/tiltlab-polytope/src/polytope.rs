@@ -23,7 +23,7 @@
 //!
 //! Volume by the divergence theorem, `V = ⅓ Σ_f A_f n_f·(x_f − c)`.
 
-mod build;
+pub(crate) mod build;
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 
@@ -31,8 +31,6 @@ use crate::error::{PolytopeError, finite};
 use crate::geometry::{
     affine_dim, dedupe, hull_2d, indexed_polygon_area_3d, plane_basis, polygon_area_3d,
 };
-
-pub(crate) use build::BoundaryScratch;
 
 /// Relative tolerance of geometric predicates (on-plane, inside), multiplied by the polytope's
 /// scale (largest vertex norm, at least its diameter). Inputs are products of O(1) trigonometric

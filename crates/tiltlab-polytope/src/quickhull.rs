@@ -91,7 +91,8 @@ use nalgebra::Vector3;
 
 use crate::PolytopeError;
 use crate::geometry::{P3, cross, dot, initial_simplex, norm2, sub};
-use crate::polytope::{BoundaryScratch, Facet, Polytope};
+use crate::polytope::build::BoundaryScratch;
+use crate::polytope::{Facet, Polytope};
 
 /// Relative visibility tolerance: a point counts as outside a face when its signed distance
 /// exceeds `PLANE_RTOL · scale`.

@@ -103,7 +103,18 @@ fn prop_structure(s: &Spec, mode: Mode) -> Result<(), TestCaseError> {
     check_structure("F𝒰 hull", &fu_h)?;
     check_structure("F𝒰 exact", &fu_e)?;
     check_contains("F𝒰 hull", &fu_h, &sums, hull_slack(Some(&fu_info), &fu_h))?;
-    check_contains("F𝒰 exact", &fu_e, &sums, 0.0)?;
+    match check_contains("F𝒰 exact", &fu_e, &sums, 0.0) {
+        // the known bug of the strict twin (pinned by its `_pinned` test): the exact zonotope
+        // route drops generators shorter than its tolerance, so subset sums with them can lie
+        // just outside F𝒰 (found for an unpinned seed too: n = 6, β = π/2 − 3.8e−9, a rotor's
+        // dihedral overridden to 0; the seed is committed)
+        Err(TestCaseError::Fail(msg)) if mode == Mode::SkipKnownBugs => {
+            return Err(TestCaseError::reject(format!(
+                "known bug (exact F𝒰 drops short generators): {msg}"
+            )));
+        }
+        r => r?,
+    }
     for method in [Method::Exact, Method::Hull] {
         let zm = built(zero_moment_polytope(&p, method), mode, "F_B")?;
         let f = p.force_matrix();
