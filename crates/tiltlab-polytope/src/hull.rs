@@ -46,7 +46,7 @@
 //!
 //! Point merging ([`MERGE_STEPS`]) is greedy in x order; the candidates (points with another
 //! point within the merge distance) are found by bucketing x, so it is linear for the usual
-//! inputs (see `polytope::dedupe`).
+//! inputs (see `geometry::dedupe`).
 
 use std::cell::RefCell;
 
