@@ -277,7 +277,7 @@ pub fn positive_u64(s: &str) -> Result<u64, String> {
 /// Not of the form `i/N` with `0 <= i < N`.
 pub fn parse_shard(s: &str) -> Result<tiltlab_sim::montecarlo::Shard, String> {
     s.parse()
-        .map_err(|e: tiltlab_sim::montecarlo::CampaignError| e.to_string())
+        .map_err(|e: tiltlab_sim::SimError| e.to_string())
 }
 
 /// Reference platform whose constants the options override.

@@ -475,7 +475,7 @@ fn build_loop(spec: &ScenarioFile) -> Result<LoopConfig, (String, String)> {
     };
     cfg.validate().map_err(|e| {
         let field = match &e {
-            tiltlab_sim::StepFailure::BadInput { field, .. } => (*field).to_string(),
+            tiltlab_sim::SimError::BadConfig { field, .. } => (*field).to_string(),
             _ => "loop".to_string(),
         };
         (field, e.to_string())

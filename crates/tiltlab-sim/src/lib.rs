@@ -15,10 +15,24 @@
 //! t0` (integration is forward in time only) and invalid tolerances are
 //! [`StepFailure::BadInput`].
 //!
+//! Errors: [`SimError`] is the crate's error (a malformed loop, wind or campaign configuration,
+//! refused when it is built or checked). How a run ends numerically is a value: an integrator's
+//! [`StepFailure`], a closed loop's [`closed_loop::Divergence`]. The two trait boundaries keep
+//! their own small error types, which implementors return and [`SimError`] converts from:
+//! [`RhsError`] ([`OdeSystem`]) and [`ControllerError`] ([`Controller`]).
+//!
 //! Modules:
 //! - [`system`] — the [`OdeSystem`] trait and [`RhsError`];
 //! - [`rk4`] — [`Rk4`];
-//! - [`dopri5`] — [`Dopri5`], [`Dopri5Settings`], [`Dopri5Info`], [`Dopri5Solution`].
+//! - [`dopri5`] — [`Dopri5`], [`Dopri5Settings`], [`Dopri5Info`], [`Dopri5Solution`];
+//! - [`error`] — [`SimError`];
+//! - [`controller`] — the loop/controller seam: [`Controller`], [`Measurement`],
+//!   [`ControllerError`];
+//! - [`closed_loop`] — the sampled-data closed loop of Ch. 4 (delay, noise, saturation, wind,
+//!   divergence envelope, performance indexes);
+//! - [`wind`] — wind shear, Dryden turbulence, gust, US Standard Atmosphere and drag;
+//! - [`rng`] — the seeded random streams ([`Stream`], [`Purpose`]);
+//! - [`montecarlo`] — shards, parallel campaigns, merge and summary.
 //!
 //! ```
 //! # fn main() -> Result<(), tiltlab_sim::StepFailure> {
@@ -45,6 +59,7 @@
 pub mod closed_loop;
 pub mod controller;
 pub mod dopri5;
+pub mod error;
 pub mod montecarlo;
 pub mod rk4;
 pub mod rng;
@@ -53,6 +68,7 @@ pub mod wind;
 
 pub use controller::{Controller, ControllerError, Measurement};
 pub use dopri5::{Dopri5, Dopri5Info, Dopri5Settings, Dopri5Solution};
+pub use error::SimError;
 pub use rk4::Rk4;
 pub use rng::{Purpose, Stream};
 pub use system::{OdeSystem, RhsError, ode_fn};

@@ -13,6 +13,7 @@ use std::str::FromStr;
 use rayon::prelude::*;
 
 use crate::closed_loop::{DivergenceReason, RunIndexes};
+use crate::error::SimError;
 
 /// The slice `{k : k mod count = index}` of a campaign (`index` is 0-based).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -23,24 +24,6 @@ pub struct Shard {
     pub count: u64,
 }
 
-/// Why a shard or merge was refused.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[non_exhaustive]
-pub enum CampaignError {
-    /// A shard specification is not `i/N` with `0 ≤ i < N`, `N ≥ 1`.
-    #[error("bad shard `{spec}`: expected i/N with 0 <= i < N (e.g. 0/4)")]
-    BadShard {
-        /// The text given.
-        spec: String,
-    },
-    /// The same run index appears in two records being merged.
-    #[error("run {run} appears more than once in the merged records")]
-    DuplicateRun {
-        /// The run index.
-        run: u64,
-    },
-}
-
 impl Shard {
     /// The whole campaign as one shard.
     pub const ALL: Shard = Shard { index: 0, count: 1 };
@@ -48,10 +31,10 @@ impl Shard {
     /// A shard, checked.
     ///
     /// # Errors
-    /// [`CampaignError::BadShard`] unless `index < count`.
-    pub fn new(index: u64, count: u64) -> Result<Self, CampaignError> {
+    /// [`SimError::BadShard`] unless `index < count`.
+    pub fn new(index: u64, count: u64) -> Result<Self, SimError> {
         if count == 0 || index >= count {
-            return Err(CampaignError::BadShard {
+            return Err(SimError::BadShard {
                 spec: format!("{index}/{count}"),
             });
         }
@@ -65,11 +48,11 @@ impl Shard {
 }
 
 impl FromStr for Shard {
-    type Err = CampaignError;
+    type Err = SimError;
 
     /// Parses `i/N`.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let bad = || CampaignError::BadShard {
+        let bad = || SimError::BadShard {
             spec: s.to_string(),
         };
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
@@ -138,12 +121,12 @@ pub struct CampaignSummary {
 /// Combines shard outputs into one record list, sorted by run index.
 ///
 /// # Errors
-/// [`CampaignError::DuplicateRun`] if two shards hold the same run.
-pub fn merge(shards: Vec<Vec<RunRecord>>) -> Result<Vec<RunRecord>, CampaignError> {
+/// [`SimError::DuplicateRun`] if two shards hold the same run.
+pub fn merge(shards: Vec<Vec<RunRecord>>) -> Result<Vec<RunRecord>, SimError> {
     let mut all: Vec<RunRecord> = shards.into_iter().flatten().collect();
     all.sort_by_key(|r| r.run);
     if let Some(w) = all.windows(2).find(|w| w[0].run == w[1].run) {
-        return Err(CampaignError::DuplicateRun { run: w[0].run });
+        return Err(SimError::DuplicateRun { run: w[0].run });
     }
     Ok(all)
 }
@@ -231,7 +214,7 @@ mod tests {
         assert_eq!(" 0 / 1 ".parse::<Shard>(), Ok(Shard::ALL));
         for bad in ["4/4", "1/0", "a/2", "3", "-1/2", ""] {
             assert!(
-                matches!(bad.parse::<Shard>(), Err(CampaignError::BadShard { .. })),
+                matches!(bad.parse::<Shard>(), Err(SimError::BadShard { .. })),
                 "{bad}"
             );
         }
@@ -268,7 +251,7 @@ mod tests {
         assert_eq!(a.diverged, 6);
         assert_eq!(a.first_divergence_s, Some(13.0));
         let dup = merge(vec![shards[0].clone(), shards[0].clone()]);
-        assert!(matches!(dup, Err(CampaignError::DuplicateRun { run: 0 })));
+        assert!(matches!(dup, Err(SimError::DuplicateRun { run: 0 })));
     }
 
     #[test]
