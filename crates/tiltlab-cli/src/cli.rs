@@ -5,8 +5,11 @@
 
 use std::path::PathBuf;
 
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use tiltlab_model::Preset;
 use tiltlab_polytope::{Method, Metric};
+use tiltlab_scenario::ControllerKind;
 
 /// Force-polytope analysis of star-shaped tilted multirotors (cant α, dihedral β).
 ///
@@ -203,15 +206,6 @@ pub struct CollocateArgs {
     pub json: bool,
 }
 
-/// Which controller `simulate` runs (overrides the scenario's `controller.kind`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ControllerArg {
-    /// Flatness-based controller (§4.3).
-    Fc,
-    /// Hierarchical controller (§4.4).
-    Hc,
-}
-
 /// Arguments of `tiltlab simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -219,8 +213,8 @@ pub struct SimulateArgs {
     #[arg(value_name = "SCENARIO.toml")]
     pub scenario: PathBuf,
     /// Controller (default: the scenario's).
-    #[arg(long, value_enum)]
-    pub controller: Option<ControllerArg>,
+    #[arg(long, value_name = "CONTROLLER", value_parser = controller_parser())]
+    pub controller: Option<ControllerKind>,
     /// Number of runs (default: the scenario's).
     #[arg(long, value_name = "N", value_parser = positive_u64)]
     pub runs: Option<u64>,
@@ -276,26 +270,27 @@ pub fn positive_u64(s: &str) -> Result<u64, String> {
 /// # Errors
 /// Not of the form `i/N` with `0 <= i < N`.
 pub fn parse_shard(s: &str) -> Result<tiltlab_sim::montecarlo::Shard, String> {
-    s.parse()
-        .map_err(|e: tiltlab_sim::SimError| e.to_string())
+    s.parse().map_err(|e: tiltlab_sim::SimError| e.to_string())
 }
 
-/// Reference platform whose constants the options override.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Preset {
-    /// Thesis Table 2.1: m = 3.5 kg, ℓ = 0.385 m, c_f = 1.5e-3 N/Hz², c_τ = 4.59e-5 N·m/Hz²,
-    /// ū = 108² Hz², g = 9.81 m/s².
-    #[value(name = "table-2-1")]
-    Table21,
+/// The parser of `--controller`: one of [`ControllerKind::all`], with its description as help.
+fn controller_parser() -> impl TypedValueParser<Value = ControllerKind> {
+    PossibleValuesParser::new(
+        ControllerKind::all()
+            .iter()
+            .map(|k| PossibleValue::new(k.name()).help(k.description())),
+    )
+    .try_map(|s| s.parse::<ControllerKind>())
 }
 
-impl Preset {
-    /// The name used on the command line and in JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            Preset::Table21 => "table-2-1",
-        }
-    }
+/// The parser of `--preset`: one of [`Preset::all`], with its description as help.
+fn preset_parser() -> impl TypedValueParser<Value = Preset> {
+    PossibleValuesParser::new(
+        Preset::all()
+            .iter()
+            .map(|p| PossibleValue::new(p.name()).help(p.description())),
+    )
+    .try_map(|s| s.parse::<Preset>())
 }
 
 /// How F_B (and F𝒰 where needed) is built.
@@ -328,11 +323,12 @@ impl MethodArg {
 #[derive(Debug, Clone, Args)]
 #[command(next_help_heading = "Platform")]
 pub struct PlatformArgs {
-    /// Number of rotors n (3..=16).
-    #[arg(long, value_name = "N", default_value_t = 6)]
-    pub rotors: usize,
+    /// Number of rotors n (3..=16) (default: the preset's, 6 for `table-2-1`).
+    #[arg(long, value_name = "N")]
+    pub rotors: Option<usize>,
     /// Reference platform supplying the constants below.
-    #[arg(long, value_enum, default_value_t = Preset::Table21)]
+    #[arg(long, value_name = "PRESET", default_value_t = Preset::Table21,
+          value_parser = preset_parser())]
     pub preset: Preset,
     /// Total mass m (kg), > 0 (default: the preset's).
     #[arg(long, value_name = "KG", allow_negative_numbers = true,

@@ -2,9 +2,9 @@
 
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
-use tiltlab_model::{Platform, presets};
+use tiltlab_model::{Platform, Preset, PresetConstants};
 
-use crate::cli::{PlatformArgs, Preset};
+use crate::cli::PlatformArgs;
 
 /// The platform parameters after applying the overrides to the preset (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,31 +27,25 @@ pub struct Resolved {
     pub arm_length_m: f64,
     /// Stopped rotor, 1-based.
     pub failed_rotor: Option<usize>,
+    /// The preset's constants (for what the options do not set: the inertia).
+    constants: PresetConstants,
 }
 
 impl Resolved {
     /// Applies the options to their preset.
     pub fn from_args(a: &PlatformArgs) -> Self {
-        let (mass, gravity, u_max, c_f, c_tau, arm) = match a.preset {
-            Preset::Table21 => (
-                presets::TABLE_2_1_MASS,
-                presets::G_THESIS,
-                presets::TABLE_2_1_UMAX,
-                presets::TABLE_2_1_CF,
-                presets::TABLE_2_1_CTAU,
-                presets::TABLE_2_1_ARM,
-            ),
-        };
+        let c = a.preset.constants();
         Resolved {
             preset: a.preset,
-            n_rotors: a.rotors,
-            mass_kg: a.mass.unwrap_or(mass),
-            gravity: a.gravity.unwrap_or(gravity),
-            u_max: a.umax.unwrap_or(u_max),
-            c_f: a.cf.unwrap_or(c_f),
-            c_tau: a.ctau.unwrap_or(c_tau),
-            arm_length_m: a.arm_length.unwrap_or(arm),
+            n_rotors: a.rotors.unwrap_or(c.n_rotors),
+            mass_kg: a.mass.unwrap_or(c.mass),
+            gravity: a.gravity.unwrap_or(c.gravity),
+            u_max: a.umax.unwrap_or(c.u_max),
+            c_f: a.cf.unwrap_or(c.c_f),
+            c_tau: a.ctau.unwrap_or(c.c_tau),
+            arm_length_m: a.arm_length.unwrap_or(c.arm_length),
             failed_rotor: a.failed_rotor,
+            constants: c,
         }
     }
 
@@ -69,16 +63,15 @@ impl Resolved {
                 self.u_max
             );
         }
-        let platform = Platform::builder(self.n_rotors)
-            .cant(alpha)
-            .dihedral(beta)
+        let platform: Platform = self
+            .constants
+            .builder_with_rotors(self.n_rotors, alpha, beta)
             .arm_length(self.arm_length_m)
             .c_f(self.c_f)
             .c_tau(self.c_tau)
             .u_max(self.u_max)
             .mass(self.mass_kg)
             .gravity(self.gravity)
-            .inertia(presets::default_inertia())
             .build()
             .context("invalid platform parameters")?;
         match self.failed_rotor {

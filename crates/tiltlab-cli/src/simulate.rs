@@ -7,20 +7,13 @@ use std::time::Instant;
 use anyhow::{Context, Result, anyhow};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{Value, json};
+use tiltlab_scenario::Scenario;
 use tiltlab_scenario::records::{parse_runs_csv, runs_csv, trace_csv};
-use tiltlab_scenario::{ControllerKind, Scenario};
 use tiltlab_sim::montecarlo::{
     CampaignSummary, RunRecord, Shard, merge as merge_records, summarize,
 };
 
-use crate::cli::{ControllerArg, MergeArgs, SimulateArgs};
-
-fn controller_name(k: ControllerKind) -> &'static str {
-    match k {
-        ControllerKind::Fc => "fc",
-        ControllerKind::Hc => "hc",
-    }
-}
+use crate::cli::{MergeArgs, SimulateArgs};
 
 /// The summary object (the keys the issue names first, then extras).
 fn summary_json(s: &CampaignSummary, meta: &Value) -> Value {
@@ -62,11 +55,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let text = std::fs::read_to_string(&args.scenario)
         .with_context(|| format!("cannot read scenario `{file}`"))?;
     let mut sc = Scenario::from_toml(&text, &file)?;
-    if let Some(c) = args.controller {
-        sc.controller = match c {
-            ControllerArg::Fc => ControllerKind::Fc,
-            ControllerArg::Hc => ControllerKind::Hc,
-        };
+    if let Some(kind) = args.controller {
+        sc.controller.kind = kind;
     }
     if let Some(r) = args.runs {
         sc.runs = r;
@@ -116,7 +106,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let meta = json!({
         "scenario": sc.name(),
         "file": file,
-        "controller": controller_name(sc.controller),
+        "controller": sc.controller.kind.name(),
         "seed": sc.seed,
         "total_runs": sc.runs,
         "shard": format!("{}/{}", shard.index, shard.count),
@@ -140,7 +130,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         records.len(),
         summary.diverged,
         sc.name(),
-        controller_name(sc.controller),
+        sc.controller.kind.name(),
         wall,
         threads,
         1e3 * wall * threads as f64 / (records.len() + 1) as f64,

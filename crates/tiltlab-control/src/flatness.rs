@@ -38,7 +38,8 @@ use tiltlab_model::{
 use crate::{ControlError, ReferenceSample};
 
 /// Which map from δ̇_r to the reference angular velocity ω_r the DF transformation uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum AngularRateMap {
     /// ω_r = W(δ_r) δ̇_r (1.11), with ω̇_r = W δ̈_r + Ẇ δ̇_r — the consistent choice (default).
     #[default]

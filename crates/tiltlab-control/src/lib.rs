@@ -25,6 +25,10 @@
 //! - [`fc`] — the flatness-based controller of §4.3.2, [`FlatnessController`] with [`FcConfig`].
 //! - [`hc`] — the hierarchical controller of §4.4, [`HierarchicalController`] with [`HcGains`],
 //!   [`HcOptions`]; allocation (4.8) [`HcAllocation`], per-update log [`HcStep`].
+//! - [`choice`] — the one list of controllers: [`ControllerKind`], the `[controller]` table of a
+//!   scenario file [`ControllerChoice`] (with [`FcSettings`], [`HcSettings`]) and the run's
+//!   controller [`AnyController`].
+//! - [`reference`] — the [`Reference`] trait and [`ReferenceSample`].
 //!
 //! ```
 //! # fn main() -> Result<(), tiltlab_control::ControlError> {
@@ -44,6 +48,7 @@
 //! ```
 
 pub mod care;
+pub mod choice;
 pub mod fc;
 pub mod flatness;
 pub mod hc;
@@ -51,6 +56,7 @@ pub mod reference;
 pub mod trajectory;
 
 pub use care::{CareSettings, CareSolution, MAX_REFINE_N, lqr, solve_care};
+pub use choice::{AnyController, ControllerChoice, ControllerKind, FcSettings, HcSettings};
 pub use fc::{FcConfig, FlatnessController};
 pub use flatness::{AngularRateMap, FlatInverse, flat_input, flat_rotor_inputs, flat_state};
 pub use hc::{HcAllocation, HcGains, HcOptions, HcStep, HierarchicalController};
@@ -143,6 +149,12 @@ pub enum ControlError {
         n: usize,
         /// Largest supported state dimension ([`MAX_REFINE_N`]).
         max: usize,
+    },
+    /// A controller name that no [`ControllerKind`] has.
+    #[error("unknown controller `{name}`")]
+    UnknownController {
+        /// The name given.
+        name: String,
     },
     /// A [`CareSettings`] field is out of range.
     #[error("invalid setting: {what}")]

@@ -20,7 +20,8 @@
 //! - [`platform`]: validated platform parameters, allocation matrices, rank and full actuation;
 //! - [`decomposition`]: the control-force decomposition of §1.2.2.3 (A, B, H = F B);
 //! - [`dynamics`]: rigid-body dynamics (1.12) and (1.17) as pure functions;
-//! - [`presets`]: the thesis's reference platforms (Table 2.1, Ch. 4, App. A).
+//! - [`presets`]: the thesis's reference platforms (Table 2.1, Ch. 4, App. A) and [`Preset`],
+//!   the one list of named platforms the CLI, scenario files and figures share.
 //!
 //! Units: SI throughout (kg, m, s, N, N·m); inputs in Hz² (squared spin rate); angles in radians.
 //! Frames: body frame 𝓕_B (z up through the rotor plane), world frame 𝓕_W (z up, gravity −g e₃).
@@ -45,6 +46,7 @@ pub use dynamics::{EulerState, ExternalWrench, QuatState, RigidBody};
 pub use platform::{
     Platform, PlatformBuilder, Rotor, RotorOverride, SpinConvention, rotor_axis, rotor_position,
 };
+pub use presets::{Preset, PresetConstants, PresetInfo};
 
 /// Errors of the model crate: malformed parameters. A numerical outcome (a rank-deficient
 /// platform, for instance) is reported as data where it can be, see [`Platform::allocation_rank`].
@@ -104,6 +106,14 @@ pub enum ModelError {
         pitch: f64,
         /// Tolerance on |cos θ|.
         tolerance: f64,
+    },
+    /// A preset name that no [`Preset`] has.
+    #[error("unknown preset `{name}`, expected one of {expected}")]
+    UnknownPreset {
+        /// The name given.
+        name: String,
+        /// The known names, comma-separated.
+        expected: String,
     },
     /// A state or input vector has the wrong length.
     #[error("`{field}` has length {got}, expected {expected}")]

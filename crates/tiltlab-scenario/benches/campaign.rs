@@ -11,7 +11,7 @@ use tiltlab_sim::montecarlo::Shard;
 
 fn load(text: &str, name: &str, c: ControllerKind) -> Scenario {
     let mut sc = Scenario::from_toml(text, name).expect("shipped scenario parses");
-    sc.controller = c;
+    sc.controller.kind = c;
     sc
 }
 

@@ -43,23 +43,23 @@ pub mod records;
 pub mod schema;
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-use tiltlab_control::fc::{
-    FC_ATTITUDE_OMEGA_N, FC_DAMPING, FC_POSITION_OMEGA_N, FcConfig, FlatnessController,
-};
-use tiltlab_control::flatness::AngularRateMap;
-use tiltlab_control::hc::{HcGains, HcOptions, HierarchicalController};
 use tiltlab_control::trajectory::{PoseReference, PositionSignal, ScalarSignal};
-use tiltlab_control::{ControlError, Reference};
-use tiltlab_model::{Platform, presets};
+use tiltlab_control::{ControlError, ControllerChoice, Reference};
+use tiltlab_model::Platform;
+use tiltlab_sim::Controller;
 use tiltlab_sim::closed_loop::{
     self, Envelope, LoopConfig, NoiseVariances, RunOutcome, SensorConfig,
 };
 use tiltlab_sim::montecarlo::{self, RunRecord, Shard};
 use tiltlab_sim::wind::{DragLaw, GustConfig, WindConfig};
-use tiltlab_sim::{Controller, ControllerError, Measurement};
 
 pub use error::ScenarioError;
-pub use schema::{ControllerKind, ScenarioFile};
+pub use schema::ScenarioFile;
+pub use tiltlab_control::ControllerKind;
+
+/// The controller of one run of a scenario: any of [`ControllerKind`]'s, on the scenario's
+/// reference.
+pub type AnyController = tiltlab_control::AnyController<PoseReference>;
 
 /// A parsed and validated scenario. Fields are public so a program can adjust a scenario
 /// after loading it (the CLI's `--runs`, `--seed`, `--controller` do exactly that).
@@ -73,51 +73,14 @@ pub struct Scenario {
     pub platform: Platform,
     /// The reference trajectory.
     pub reference: PoseReference,
-    /// Which controller runs.
-    pub controller: ControllerKind,
-    /// FC weights (used when `controller` is FC).
-    pub fc: FcConfig,
-    /// HC gains (used when `controller` is HC).
-    pub hc_gains: HcGains,
-    /// HC options.
-    pub hc_options: HcOptions,
+    /// Which controller runs (`controller.kind`) and every controller's settings.
+    pub controller: ControllerChoice,
     /// The loop.
     pub loop_config: LoopConfig,
     /// Number of runs.
     pub runs: u64,
     /// Campaign seed.
     pub seed: u64,
-}
-
-/// The controller of one run (enum dispatch keeps the loop monomorphic and allocation-free).
-#[derive(Debug, Clone)]
-#[allow(clippy::large_enum_variant)]
-pub enum AnyController {
-    /// FC.
-    Fc(FlatnessController<PoseReference>),
-    /// HC.
-    Hc(HierarchicalController<PoseReference>),
-}
-
-impl Controller for AnyController {
-    fn n_inputs(&self) -> usize {
-        match self {
-            AnyController::Fc(c) => c.n_inputs(),
-            AnyController::Hc(c) => c.n_inputs(),
-        }
-    }
-
-    fn update(
-        &mut self,
-        meas: &Measurement,
-        dt: f64,
-        u_cmd: &mut [f64],
-    ) -> Result<(), ControllerError> {
-        match self {
-            AnyController::Fc(c) => c.update(meas, dt, u_cmd),
-            AnyController::Hc(c) => c.update(meas, dt, u_cmd),
-        }
-    }
 }
 
 fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
@@ -163,47 +126,27 @@ impl Scenario {
         let platform = build_platform(&spec.platform).map_err(|m| invalid("platform", m))?;
         let reference =
             build_reference(&spec.trajectory).map_err(|e| invalid("trajectory", e.to_string()))?;
-        let fc =
-            build_fc(&spec.controller.fc, &platform).map_err(|m| invalid("controller.fc", m))?;
-        let (hc_gains, hc_options) = build_hc(&spec.controller.hc);
         let loop_config = build_loop(&spec).map_err(|(f, m)| invalid(&f, m))?;
         let sc = Scenario {
             file: file.to_string(),
             platform,
             reference,
-            controller: spec.controller.kind,
-            fc,
-            hc_gains,
-            hc_options,
+            controller: spec.controller.clone(),
             loop_config,
             runs: spec.runs,
             seed: spec.seed,
             spec,
         };
-        // Build both controllers once so that bad gains fail here, not in run 0.
-        sc.fc_controller()
-            .map_err(|e| invalid("controller.fc", e.to_string()))?;
-        sc.hc_controller()
-            .map_err(|e| invalid("controller.hc", e.to_string()))?;
+        // Build every controller once so that bad gains fail here, not in run 0.
+        sc.controller
+            .validate(&sc.platform, &sc.reference)
+            .map_err(|(field, e)| invalid(&field, e.to_string()))?;
         Ok(sc)
     }
 
     /// The scenario's name.
     pub fn name(&self) -> &str {
         &self.spec.name
-    }
-
-    fn fc_controller(&self) -> Result<FlatnessController<PoseReference>, ControlError> {
-        FlatnessController::new(&self.platform, self.reference.clone(), self.fc)
-    }
-
-    fn hc_controller(&self) -> Result<HierarchicalController<PoseReference>, ControlError> {
-        HierarchicalController::new(
-            &self.platform,
-            self.reference.clone(),
-            self.hc_gains,
-            self.hc_options,
-        )
     }
 
     /// A fresh controller of the selected kind (its internal state at the start of a run).
@@ -216,10 +159,9 @@ impl Scenario {
             field: "controller".into(),
             message: e.to_string(),
         };
-        Ok(match self.controller {
-            ControllerKind::Fc => AnyController::Fc(self.fc_controller().map_err(invalid)?),
-            ControllerKind::Hc => AnyController::Hc(self.hc_controller().map_err(invalid)?),
-        })
+        self.controller
+            .build(&self.platform, self.reference.clone())
+            .map_err(invalid)
     }
 
     /// Runs run `k` of the campaign (streams of `(seed, k)`); `record` keeps a time series at
@@ -229,12 +171,27 @@ impl Scenario {
     /// [`ScenarioError::Invalid`] if the loop refuses its configuration.
     pub fn run_one(&self, k: u64, record: bool) -> Result<RunOutcome, ScenarioError> {
         let mut controller = self.new_controller()?;
+        self.run_one_with(&mut controller, k, record)
+    }
+
+    /// Runs run `k` of the campaign with `controller` instead of the scenario's (any
+    /// [`Controller`], e.g. one that is not a [`ControllerKind`]); otherwise as
+    /// [`Scenario::run_one`].
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] if the loop refuses its configuration or the controller.
+    pub fn run_one_with<C: Controller + ?Sized>(
+        &self,
+        controller: &mut C,
+        k: u64,
+        record: bool,
+    ) -> Result<RunOutcome, ScenarioError> {
         let mut cfg = self.loop_config.clone();
         cfg.record_every = usize::from(record);
         let reference = &self.reference;
         closed_loop::run(
             &self.platform,
-            &mut controller,
+            controller,
             |t| {
                 let s = reference.sample(t);
                 (s.p, s.q)
@@ -285,38 +242,33 @@ fn positive_opt(name: &str, v: Option<f64>, default: f64) -> Result<f64, String>
     }
 }
 
+/// The preset's constants with the file's overrides applied (nothing else).
 fn build_platform(p: &schema::PlatformSpec) -> Result<Platform, String> {
-    let u_max_default = match p.preset {
-        schema::PlatformPreset::Ch4 => presets::CH4_UMAX,
-        schema::PlatformPreset::Table21 => presets::TABLE_2_1_UMAX,
+    let c = p.preset.constants();
+    let (alpha, beta) = match c.angles {
+        Some(angles) => angles,
+        None => (
+            schema::DEFAULT_ANGLES_DEG.0.to_radians(),
+            schema::DEFAULT_ANGLES_DEG.1.to_radians(),
+        ),
     };
-    let alpha = p.alpha_deg.unwrap_or(25.0);
-    let beta = p.beta_deg.unwrap_or(10.0);
-    let j = p
-        .inertia_diag_kg_m2
-        .map_or_else(presets::default_inertia, |d| {
-            Matrix3::from_diagonal(&Vector3::new(d[0], d[1], d[2]))
-        });
-    Platform::builder(p.rotors.unwrap_or(6))
-        .cant(alpha.to_radians())
-        .dihedral(beta.to_radians())
-        .arm_length(positive_opt(
-            "arm_length_m",
-            p.arm_length_m,
-            presets::TABLE_2_1_ARM,
-        )?)
-        .c_f(positive_opt("c_f", p.c_f, presets::TABLE_2_1_CF)?)
-        .c_tau(positive_opt("c_tau", p.c_tau, presets::TABLE_2_1_CTAU)?)
-        .u_max(positive_opt("u_max_hz2", p.u_max_hz2, u_max_default)?)
-        .mass(positive_opt("mass_kg", p.mass_kg, presets::TABLE_2_1_MASS)?)
-        .gravity(positive_opt(
-            "gravity_m_s2",
-            p.gravity_m_s2,
-            presets::G_THESIS,
-        )?)
-        .inertia(j)
-        .build()
-        .map_err(|e| e.to_string())
+    let inertia = p.inertia_diag_kg_m2.map_or(c.inertia, |d| {
+        Matrix3::from_diagonal(&Vector3::new(d[0], d[1], d[2]))
+    });
+    c.builder_with_rotors(
+        p.rotors.unwrap_or(c.n_rotors),
+        p.alpha_deg.map_or(alpha, f64::to_radians),
+        p.beta_deg.map_or(beta, f64::to_radians),
+    )
+    .arm_length(positive_opt("arm_length_m", p.arm_length_m, c.arm_length)?)
+    .c_f(positive_opt("c_f", p.c_f, c.c_f)?)
+    .c_tau(positive_opt("c_tau", p.c_tau, c.c_tau)?)
+    .u_max(positive_opt("u_max_hz2", p.u_max_hz2, c.u_max)?)
+    .mass(positive_opt("mass_kg", p.mass_kg, c.mass)?)
+    .gravity(positive_opt("gravity_m_s2", p.gravity_m_s2, c.gravity)?)
+    .inertia(inertia)
+    .build()
+    .map_err(|e| e.to_string())
 }
 
 fn build_reference(t: &schema::TrajectorySpec) -> Result<PoseReference, ControlError> {
@@ -353,51 +305,6 @@ fn build_reference(t: &schema::TrajectorySpec) -> Result<PoseReference, ControlE
             })
         }
     }
-}
-
-/// FC weights: the library's pole-placement defaults for this platform's mass and inertia
-/// ([`FcConfig::from_poles`] with [`FC_POSITION_OMEGA_N`], [`FC_ATTITUDE_OMEGA_N`],
-/// [`FC_DAMPING`]), overridden entry-wise by the file.
-fn build_fc(s: &schema::FcSpec, platform: &Platform) -> Result<FcConfig, String> {
-    let j = platform
-        .inertia()
-        .copied()
-        .unwrap_or_else(presets::default_inertia);
-    let d = FcConfig::from_poles(
-        platform.mass(),
-        &j,
-        (FC_POSITION_OMEGA_N, FC_DAMPING),
-        (FC_ATTITUDE_OMEGA_N, FC_DAMPING),
-    )
-    .map_err(|e| e.to_string())?;
-    Ok(FcConfig {
-        q_diag: s.q_diag.unwrap_or(d.q_diag),
-        r_diag: s.r_diag.unwrap_or(d.r_diag),
-        rate_map: match s.rate_map {
-            None => d.rate_map,
-            Some(schema::RateMapSpec::Correct) => AngularRateMap::Correct,
-            Some(schema::RateMapSpec::ThesisLiteral) => AngularRateMap::ThesisLiteral,
-        },
-    })
-}
-
-fn build_hc(s: &schema::HcSpec) -> (HcGains, HcOptions) {
-    let d = HcGains::default();
-    let g = HcGains {
-        k_pp: s.k_pp.unwrap_or(d.k_pp),
-        k_pd: s.k_pd.unwrap_or(d.k_pd),
-        k_delta: s.k_delta.unwrap_or(d.k_delta),
-        k_q: s.k_q.unwrap_or(d.k_q),
-        k_r: s.k_r.unwrap_or(d.k_r),
-        k_omega: s.k_omega.unwrap_or(d.k_omega),
-    };
-    let o = HcOptions {
-        compensate_d_star_rate: s
-            .compensate_d_star_rate
-            .unwrap_or(HcOptions::default().compensate_d_star_rate),
-        ..HcOptions::default()
-    };
-    (g, o)
 }
 
 fn build_wind(w: &schema::WindSpec) -> WindConfig {

@@ -10,11 +10,11 @@
 //! seed = 1
 //!
 //! [platform]            # preset + overrides
-//! preset = "ch4"        # "ch4" | "table-2-1"
+//! preset = "ch4"        # tiltlab_model::Preset: "ch4" | "table-2-1" | ...
 //! alpha_deg = 25.0
 //!
-//! [controller]
-//! kind = "hc"           # "fc" | "hc"
+//! [controller]          # tiltlab_control::ControllerChoice
+//! kind = "hc"           # "fc" | "hc"; optional [controller.fc], [controller.hc] tables
 //!
 //! [trajectory]
 //! kind = "ch4-ab"       # "ch4-ab" (optional transition_s) | "ch4-c" (yaw_slopes_deg_s = [...]) | "hover"
@@ -26,7 +26,9 @@
 //! [envelope]            # divergence bounds
 //! ```
 
-use serde::Deserialize;
+use serde::{Deserialize, Deserializer};
+use tiltlab_control::ControllerChoice;
+use tiltlab_model::Preset;
 
 fn default_runs() -> u64 {
     1
@@ -55,8 +57,8 @@ pub struct ScenarioFile {
     /// Platform preset and overrides.
     #[serde(default)]
     pub platform: PlatformSpec,
-    /// Controller and gains.
-    pub controller: ControllerSpec,
+    /// Controller and gains (the `[controller]` table, see [`ControllerChoice`]).
+    pub controller: ControllerChoice,
     /// Reference trajectory.
     pub trajectory: TrajectorySpec,
     /// Sampling, delay, noise.
@@ -76,26 +78,16 @@ pub struct ScenarioFile {
     pub envelope: EnvelopeSpec,
 }
 
-/// A named platform.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum PlatformPreset {
-    /// The Ch. 4 platform (SPEC-NOTES): Table 2.1 constants, α = 25°, β = 10°, ū = 83.5² Hz²,
-    /// J = diag(0.11, 0.11, 0.20) kg·m².
-    #[default]
-    Ch4,
-    /// Table 2.1's hexarotor (ū = 108² Hz²) with the same default inertia, α = 25°, β = 10°.
-    #[serde(rename = "table-2-1")]
-    Table21,
-}
-
-/// `[platform]`: a preset and optional overrides (SI units, angles in degrees).
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+/// `[platform]`: a preset ([`Preset::all`]; default `ch4`) and optional overrides (SI units,
+/// angles in degrees). The platform is exactly the preset's [`Preset::constants`] with these
+/// overrides applied; the angles default to the preset's own, or to §4.5's α = 25°, β = 10°
+/// ([`DEFAULT_ANGLES_DEG`]) for a preset that fixes none.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlatformSpec {
     /// Preset (default `ch4`).
-    #[serde(default)]
-    pub preset: PlatformPreset,
+    #[serde(default = "default_preset", deserialize_with = "preset_by_name")]
+    pub preset: Preset,
     /// Number of rotors.
     pub rotors: Option<usize>,
     /// Cant angle α (deg).
@@ -118,71 +110,35 @@ pub struct PlatformSpec {
     pub gravity_m_s2: Option<f64>,
 }
 
-/// Which controller.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ControllerKind {
-    /// Flatness-based controller (§4.3).
-    Fc,
-    /// Hierarchical controller (§4.4).
-    Hc,
+/// The (α, β) of a scenario whose preset fixes no angles (deg): the §4.5 setting.
+pub const DEFAULT_ANGLES_DEG: (f64, f64) = (25.0, 10.0);
+
+fn default_preset() -> Preset {
+    Preset::Ch4
 }
 
-/// `[controller]`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerSpec {
-    /// `fc` or `hc`.
-    pub kind: ControllerKind,
-    /// FC weights (defaults: the library's).
-    #[serde(default)]
-    pub fc: FcSpec,
-    /// HC gains (defaults: the library's).
-    #[serde(default)]
-    pub hc: HcSpec,
+/// A preset by its name ([`Preset`]'s `FromStr`).
+fn preset_by_name<'de, D: Deserializer<'de>>(d: D) -> Result<Preset, D::Error> {
+    let name = String::deserialize(d)?;
+    name.parse().map_err(serde::de::Error::custom)
 }
 
-/// `[controller.fc]`: LQR weights on (4.2) linearised at hover.
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct FcSpec {
-    /// Diagonal of Q (state order p, v, δ, ω).
-    pub q_diag: Option<[f64; 12]>,
-    /// Diagonal of R (flat input order force, moment).
-    pub r_diag: Option<[f64; 6]>,
-    /// The ω_r map of the DF transformation: `"correct"` (ω = W(δ) δ̇, default) or
-    /// `"thesis-literal"` (the printed (4.6), ω = W(δ)⁻¹ δ̇; for reproduction studies).
-    pub rate_map: Option<RateMapSpec>,
-}
-
-/// `rate_map = ...` of `[controller.fc]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RateMapSpec {
-    /// ω_r = W(δ_r) δ̇_r (1.11).
-    Correct,
-    /// ω_r = W(δ_r)⁻¹ δ̇_r as printed in (4.6).
-    ThesisLiteral,
-}
-
-/// `[controller.hc]`: gains of (4.10)–(4.12) and the attitude loop.
-#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct HcSpec {
-    /// k_pp (N/m).
-    pub k_pp: Option<f64>,
-    /// k_pd (N·s/m).
-    pub k_pd: Option<f64>,
-    /// k_Δ (1/s).
-    pub k_delta: Option<f64>,
-    /// k_q (1/s).
-    pub k_q: Option<f64>,
-    /// k_R (N·m).
-    pub k_r: Option<f64>,
-    /// k_ω (N·m·s).
-    pub k_omega: Option<f64>,
-    /// Compensate ḋ* in ν (default true; false is the thesis's printed law).
-    pub compensate_d_star_rate: Option<bool>,
+impl Default for PlatformSpec {
+    fn default() -> Self {
+        PlatformSpec {
+            preset: default_preset(),
+            rotors: None,
+            alpha_deg: None,
+            beta_deg: None,
+            mass_kg: None,
+            inertia_diag_kg_m2: None,
+            u_max_hz2: None,
+            arm_length_m: None,
+            c_f: None,
+            c_tau: None,
+            gravity_m_s2: None,
+        }
+    }
 }
 
 /// `[trajectory]`.

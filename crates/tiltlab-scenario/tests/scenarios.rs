@@ -38,7 +38,7 @@ fn shipped_scenarios_parse_with_the_thesis_settings() {
     let bq = Scenario::from_toml(SHIPPED[4].1, "ch4-b-quadratic.toml").expect("parses");
     assert_eq!(bq.loop_config.wind.drag, DragLaw::Quadratic { cd: 1.0 });
     let ideal = Scenario::from_toml(SHIPPED[3].1, "ch4-fc-ideal.toml").expect("parses");
-    assert_eq!(ideal.controller, ControllerKind::Fc);
+    assert_eq!(ideal.controller.kind, ControllerKind::Fc);
     assert_eq!(ideal.loop_config.sensors.delay_s, 0.0);
     let a = Scenario::from_toml(SHIPPED[0].1, "ch4-a.toml").expect("parses");
     assert_eq!(a.loop_config.sensors.delay_s, 0.012);
@@ -167,7 +167,16 @@ fn fc_rate_map_and_transition_options_parse() {
     );
     let sc = Scenario::from_toml(&text, "s.toml").expect("parses");
     assert_eq!(
-        sc.fc.rate_map,
+        sc.controller.fc.rate_map,
+        Some(tiltlab_control::flatness::AngularRateMap::ThesisLiteral)
+    );
+    let fc = sc
+        .controller
+        .fc
+        .resolve(&sc.platform)
+        .expect("default weights");
+    assert_eq!(
+        fc.rate_map,
         tiltlab_control::flatness::AngularRateMap::ThesisLiteral
     );
     assert_eq!(

@@ -6,7 +6,7 @@ use tiltlab_scenario::{ControllerKind, Scenario};
 
 fn load(text: &str, kind: ControllerKind) -> Scenario {
     let mut sc = Scenario::from_toml(text, "shipped.toml").expect("parses");
-    sc.controller = kind;
+    sc.controller.kind = kind;
     sc
 }
 

@@ -254,7 +254,7 @@ pub(crate) fn table_4_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
         results.push(ColumnResult {
             name: col.name,
             file: col.src.file,
-            controller: controller_name(sc.controller),
+            controller: controller_name(sc.controller.kind),
             drag: drag_description(&sc.loop_config.wind),
             drag_key: drag_key(&sc.loop_config.wind),
             seed: sc.seed,

@@ -52,17 +52,14 @@ pub(crate) fn load(
 ) -> Result<Scenario, FigureError> {
     let mut sc = Scenario::from_toml(src.text, src.file)?;
     if let Some(c) = controller {
-        sc.controller = c;
+        sc.controller.kind = c;
     }
     Ok(sc)
 }
 
 /// Short name of a controller kind.
 pub(crate) fn controller_name(c: ControllerKind) -> &'static str {
-    match c {
-        ControllerKind::Fc => "FC",
-        ControllerKind::Hc => "HC",
-    }
+    c.label()
 }
 
 /// The force law of a wind configuration, in words.
