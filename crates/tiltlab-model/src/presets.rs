@@ -5,6 +5,7 @@
 //! |---|---|---|---|---|---|
 //! | [`Preset::Table21`] ([`table_2_1`], [`hexarotor_table_2_1_params`]) | `table-2-1` | Table 2.1 (β = 0 in Ch. 2, given in Ch. 3) | 6 | given | 108² |
 //! | [`Preset::Ch4`] ([`ch4_platform`]) | `ch4` | §4.5 + SPEC-NOTES | 6 | 25°, 10° | 83.5² |
+//! | [`Preset::Octarotor`] ([`octarotor`]) | `octarotor` | App. A | 8 | given | 108² |
 //!
 //! Table 2.1: m = 3.5 kg, ℓ = 0.385 m, c_f = 1.5e−3 N/Hz², c_τ = 4.59e−5 N·m/Hz², ū = 108² Hz².
 //! The thesis gives no inertia; every preset carries the documented choice
@@ -133,6 +134,12 @@ pub fn ch4_constants() -> PresetConstants {
     }
 }
 
+/// The App. A octarotor: [`table_2_1_constants`] on n = 8 rotors (App. A does not list its
+/// parameters, see the module docs); the angles are the caller's.
+pub fn octarotor_constants() -> PresetConstants {
+    table_2_1_constants(8)
+}
+
 /// A named reference platform. Adding one: a `*_constants` function above, a variant here,
 /// its arm in [`Preset::info`] and its entry in [`Preset::all`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -142,6 +149,8 @@ pub enum Preset {
     Table21,
     /// The Chapter 4 platform ([`ch4_constants`]).
     Ch4,
+    /// The App. A octarotor ([`octarotor_constants`]); the angles are the caller's.
+    Octarotor,
 }
 
 /// What a [`Preset`] is: its name, its description and its constants.
@@ -158,7 +167,7 @@ pub struct PresetInfo {
 impl Preset {
     /// Every preset, in the order help texts list them.
     pub const fn all() -> &'static [Preset] {
-        &[Preset::Table21, Preset::Ch4]
+        &[Preset::Table21, Preset::Ch4, Preset::Octarotor]
     }
 
     /// Name, description and constants: the one place a preset is defined.
@@ -175,6 +184,12 @@ impl Preset {
                 description: "The Ch. 4 platform: Table 2.1's constants, α = 25°, β = 10°, \
                               ū = 83.5² Hz², J = diag(0.11, 0.11, 0.20) kg·m²",
                 constants: ch4_constants(),
+            },
+            Preset::Octarotor => PresetInfo {
+                name: "octarotor",
+                description: "The App. A octarotor (n = 8) with Table 2.1's rotor, arm, mass \
+                              and ū (App. A lists no parameters)",
+                constants: octarotor_constants(),
             },
         }
     }
@@ -258,7 +273,7 @@ pub fn star_table_2_1_params(n: usize, alpha: f64, beta: f64) -> Result<Platform
 /// # Errors
 /// [`ModelError::NonFinite`] if an angle is not finite.
 pub fn octarotor(alpha: f64, beta: f64) -> Result<Platform, ModelError> {
-    star_table_2_1_params(8, alpha, beta)
+    Preset::Octarotor.platform(alpha, beta)
 }
 
 /// The Chapter 4 platform (SPEC-NOTES): α = 25°, β = 10°, Table 2.1's ℓ, c_f, c_τ, m,
