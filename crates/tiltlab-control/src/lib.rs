@@ -28,7 +28,7 @@
 //! - [`choice`] — the one list of controllers: [`ControllerKind`], the `[controller]` table of a
 //!   scenario file [`ControllerChoice`] (with [`FcSettings`], [`HcSettings`]) and the run's
 //!   controller [`AnyController`].
-//! - [`reference`] — the [`Reference`] trait and [`ReferenceSample`].
+//! - [`mod@reference`] — the [`Reference`] trait and [`ReferenceSample`].
 //!
 //! ```
 //! # fn main() -> Result<(), tiltlab_control::ControlError> {
