@@ -24,6 +24,7 @@ mod p3;
 pub mod polytope;
 pub mod quadrature;
 mod quickhull;
+pub mod search;
 pub mod slice;
 pub mod sphere;
 pub mod sweep;
