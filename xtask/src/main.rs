@@ -102,6 +102,9 @@ fn reproduce(args: Args) -> anyhow::Result<bool> {
     let total = selected.len();
     let mut records = Vec::new();
     let last = Mutex::new(Instant::now());
+    // One store per run: the artefacts several figures share (trained networks, simulation
+    // sets) are computed by the first figure that asks and reused by the others.
+    let store = tiltlab_figures::Store::new();
     for (k, spec) in selected.iter().enumerate() {
         eprintln!(
             "[{}/{}] {} ({}) ...",
@@ -118,11 +121,12 @@ fn reproduce(args: Args) -> anyhow::Result<bool> {
                 eprintln!("      {}: {msg}", spec.id);
             }
         };
-        let rec = tiltlab_figures::registry::run_one_with(
+        let rec = tiltlab_figures::figure::run_one_with(
             spec,
             &args.out,
             args.quick,
             args.nn_thesis_size,
+            &store,
             &progress,
         );
         match &rec.result {

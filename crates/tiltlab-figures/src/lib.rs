@@ -4,7 +4,7 @@
 //! [`registry()`](registry::registry) (id → generator → outputs → thesis item) and the generators
 //! ([`ch2`]: Chapter 2, [`ch3`]: Chapter 3 and Appendix A, [`ch4`]: Chapter 4's closed-loop
 //! simulations, [`ch5`]: Chapter 5's contraction-based controllers and Appendix B's collocated
-//! metric), over the [`plot`] layer.
+//! metric), drawn through the `tiltlab-plot` crate.
 //!
 //! This is the presentation layer: it does file IO and plotting, which the core crates
 //! (`tiltlab-model`, `tiltlab-polytope`) never do. Driven by `cargo xtask reproduce-figures`.
@@ -13,11 +13,12 @@ pub mod ch2;
 pub mod ch3;
 pub mod ch4;
 pub mod ch5;
-pub mod common;
-pub mod plot;
+pub mod figure;
+pub mod meshes;
 pub mod registry;
 
-pub use registry::{Context, FigureSpec, Output, registry};
+pub use figure::{Check, Context, FigureRun, FigureSpec, Output, Store};
+pub use registry::registry;
 
 /// Errors of figure generation.
 #[derive(Debug, thiserror::Error)]
@@ -25,7 +26,7 @@ pub use registry::{Context, FigureSpec, Output, registry};
 pub enum FigureError {
     /// Plotting failed.
     #[error(transparent)]
-    Plot(#[from] plot::PlotError),
+    Plot(#[from] tiltlab_plot::PlotError),
     /// A polytope computation failed.
     #[error(transparent)]
     Polytope(#[from] tiltlab_polytope::PolytopeError),
@@ -44,6 +45,13 @@ pub enum FigureError {
     /// A closed form rejected its parameters.
     #[error("closed form: {0}")]
     ClosedForm(#[from] tiltlab_polytope::closed_form::ClosedFormError),
+    /// A [`Store`] key holds an artefact of another type than the one asked for (two figures
+    /// use one key for different things: a bug in the generators).
+    #[error("store key {key:?} holds an artefact of another type")]
+    Store {
+        /// The key.
+        key: String,
+    },
     /// Writing a file failed.
     #[error("cannot write {}: {source}", path.display())]
     Io {

@@ -1,9 +1,10 @@
-//! Helpers shared by the generators: polytope meshes, the hover plane, the hover dome, grids.
+//! Meshes and colours of the force-space pictures shared by the Chapter 2 and 3 generators: a
+//! polytope's boundary, the hover plane, the hover dome.
 
 use nalgebra::Vector3;
 use tiltlab_polytope::Polytope;
 
-use crate::plot::Mesh;
+use tiltlab_plot::Mesh;
 
 /// Green of the zero-moment polytope in the thesis's pictures.
 pub const GREEN: (u8, u8, u8) = (60, 170, 90);
@@ -75,73 +76,4 @@ pub fn dome_mesh(
         draw_edges: false,
         label: label.to_string(),
     }
-}
-
-/// `count` evenly spaced degrees from `start` to `end` inclusive.
-pub fn degrees(start: f64, end: f64, count: usize) -> Vec<f64> {
-    tiltlab_polytope::sweep::Grid::linspace(start, end, count)
-}
-
-/// Finds all roots of `f` on `[a, b]` by scanning `n` intervals for sign changes and bisecting
-/// each to 1e−12 relative. Used to locate e.g. the two tilts of equal V_FB (Fig 2.2).
-pub fn roots(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> Vec<f64> {
-    let mut out = Vec::new();
-    let n = n.max(1);
-    let mut x0 = a;
-    let mut f0 = f(a);
-    for k in 1..=n {
-        let x1 = a + (b - a) * k as f64 / n as f64;
-        let f1 = f(x1);
-        if f0 == 0.0 {
-            out.push(x0);
-        } else if f0 * f1 < 0.0 {
-            let (mut lo, mut hi, mut flo) = (x0, x1, f0);
-            for _ in 0..200 {
-                let m = 0.5 * (lo + hi);
-                let fm = f(m);
-                if (fm < 0.0) == (flo < 0.0) {
-                    lo = m;
-                    flo = fm;
-                } else {
-                    hi = m;
-                }
-                if (hi - lo).abs() <= 1e-12 * (1.0 + m.abs()) {
-                    break;
-                }
-            }
-            out.push(0.5 * (lo + hi));
-        }
-        x0 = x1;
-        f0 = f1;
-    }
-    out
-}
-
-/// Maximises a unimodal `f` on `[a, b]` by golden-section search to `tol`; returns `(x, f(x))`.
-pub fn golden_max(f: impl Fn(f64) -> f64, a: f64, b: f64, tol: f64) -> (f64, f64) {
-    let g = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut a, mut b) = (a, b);
-    let mut c = b - g * (b - a);
-    let mut d = a + g * (b - a);
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..300 {
-        if (b - a).abs() <= tol {
-            break;
-        }
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = f(d);
-        }
-    }
-    let x = 0.5 * (a + b);
-    (x, f(x))
 }

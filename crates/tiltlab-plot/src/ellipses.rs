@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{
+use crate::{
     DrawResult, Msg, PlotError, Render, axis_formatter, check_range, clip_polyline, equalize,
     palette, text_style, write_both,
 };
@@ -381,7 +381,7 @@ fn render_panel<DB: DrawingBackend>(p: &EllipsePanel, root: &DrawingArea<DB, Shi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plot::test_util::check_outputs;
+    use crate::test_util::check_outputs;
 
     fn panel(k: usize) -> EllipsePanel {
         let mut ellipses = Vec::new();
@@ -484,7 +484,7 @@ mod tests {
         )
         .expect("one panel");
         check_outputs(&files, (500, 500), "step 0");
-        if let Some(g) = crate::plot::test_util::gallery("ellipses") {
+        if let Some(g) = crate::test_util::gallery("ellipses") {
             ellipse_panels(&g, "Ellipse grid", &panels, &legend, 3, (1500, 1100)).expect("gallery");
         }
     }

@@ -4,11 +4,14 @@ use std::sync::OnceLock;
 
 use plotters::style::FontStyle;
 
-use super::PlotError;
+use crate::PlotError;
 
 /// DejaVu Sans (see `assets/fonts/`), embedded so no system fonts are needed.
-static FONT_BYTES: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSans.ttf");
+static FONT_BYTES: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 
+/// Whether the font registration succeeded. A process-wide `OnceLock` on purpose: plotters keeps
+/// its font table in a process-global registry, so registering is a once-per-process side effect
+/// (not a cache of computed data, which would belong to the caller).
 static REGISTERED: OnceLock<bool> = OnceLock::new();
 
 /// Registers the embedded font once; every public drawing function calls

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use plotters::style::FontTransform;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::{
+use crate::{
     Bounds, DEFAULT_SIZE, DrawResult, Marker, Msg, PlotError, Render, anchored, axis_formatter,
     check_range, contour_segments, draw_markers, fmt_tick, nice_ticks, palette, text_style,
     write_both,
@@ -382,7 +382,7 @@ impl Render for Prepared<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plot::test_util::check_outputs;
+    use crate::test_util::check_outputs;
 
     fn lin(n: usize, lo: f64, hi: f64) -> Vec<f64> {
         (0..n)
@@ -439,7 +439,7 @@ mod tests {
         let map = sample();
         let files = heatmap(&dir.path().join("hm"), &map).expect("heatmap");
         check_outputs(&files, map.size, &map.title);
-        if let Some(g) = crate::plot::test_util::gallery("heatmap") {
+        if let Some(g) = crate::test_util::gallery("heatmap") {
             heatmap(&g, &map).expect("gallery");
         }
     }

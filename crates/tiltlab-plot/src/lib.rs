@@ -1,11 +1,15 @@
-//! Plotting layer: plain-data figure descriptions rendered to SVG and PNG.
+//! # tiltlab-plot
+//!
+//! The plotting layer of tiltlab: plain-data figure descriptions rendered to SVG and PNG.
+//! `tiltlab-figures` draws every thesis picture through it; it is the only crate that links
+//! `plotters` and embeds the font (`assets/fonts/DejaVuSans.ttf`, registered once per process).
 //!
 //! Every drawing function takes a *path stem* such as `figures/fig-2-3/plot`
 //! and writes both `<stem>.svg` and `<stem>.png` (parent directories are
 //! created), returning the list of files written.
 //!
 //! The inputs are plain data (vectors of `f64`, strings, palette indices), so
-//! this module has no dependency on the other tiltlab crates. Non-finite
+//! this crate has no dependency on the other tiltlab crates. Non-finite
 //! values never cause a panic: they are skipped (line plots break the line,
 //! heatmaps draw a grey "no data" cell). A figure with nothing drawable at
 //! all is reported as [`PlotError::EmptyData`].
@@ -584,7 +588,7 @@ pub(crate) mod test_util {
     use std::path::Path;
 
     /// Directory for a visual gallery of the test figures
-    /// (`TILTLAB_PLOT_GALLERY=/tmp/gallery cargo test -p tiltlab-figures`).
+    /// (`TILTLAB_PLOT_GALLERY=/tmp/gallery cargo test -p tiltlab-plot`).
     pub fn gallery(name: &str) -> Option<std::path::PathBuf> {
         std::env::var_os("TILTLAB_PLOT_GALLERY").map(|d| std::path::PathBuf::from(d).join(name))
     }

@@ -6,7 +6,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::{
+use crate::{
     Bounds, DEFAULT_SIZE, DrawResult, Marker, Msg, PlotError, Render, anchored, axis_formatter,
     check_range, clip_polyline, draw_markers, halo_text, palette, text_style, write_both,
 };
@@ -34,7 +34,7 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Line and/or markers.
     pub style: SeriesStyle,
-    /// Palette index (see [`palette`](super::palette)); `None` uses the
+    /// Palette index (see [`palette`](crate::palette)); `None` uses the
     /// series' position in the plot.
     pub color: Option<usize>,
 }
@@ -490,7 +490,7 @@ impl Render for Prepared<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plot::test_util::check_outputs;
+    use crate::test_util::check_outputs;
 
     fn sample() -> LinePlot {
         let xs: Vec<f64> = (0..=100).map(|i| i as f64 * 0.1).collect();
@@ -554,7 +554,7 @@ mod tests {
         let plot = sample();
         let files = line_plot(&stem, &plot).expect("line plot");
         check_outputs(&files, plot.size, &plot.title);
-        if let Some(g) = crate::plot::test_util::gallery("line") {
+        if let Some(g) = crate::test_util::gallery("line") {
             line_plot(&g, &plot).expect("gallery");
         }
     }
@@ -628,7 +628,7 @@ mod tests {
         let err = LinePlot::draw_panels(&dir.path().join("bad"), "t", &[bad], 1, (700, 500))
             .expect_err("empty panel");
         assert!(matches!(err, PlotError::EmptyData { .. }), "{err}");
-        if let Some(g) = crate::plot::test_util::gallery("line-panels") {
+        if let Some(g) = crate::test_util::gallery("line-panels") {
             LinePlot::draw_panels(&g, "Panel grid", &panels, 3, (1500, 900)).expect("gallery");
         }
     }

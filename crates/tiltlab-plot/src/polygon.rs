@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{
+use crate::{
     Bounds, DEFAULT_SIZE, DrawResult, Marker, Msg, PlotError, Render, axis_formatter, draw_markers,
     equalize, palette, text_style, write_both,
 };
@@ -264,7 +264,7 @@ impl Render for Prepared<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plot::test_util::check_outputs;
+    use crate::test_util::check_outputs;
 
     pub(crate) fn sample() -> PolygonPlot {
         let hex: Vec<(f64, f64)> = (0..6)
@@ -307,7 +307,7 @@ mod tests {
         let plot = sample();
         let files = polygon_plot(&dir.path().join("poly"), &plot).expect("polygon plot");
         check_outputs(&files, plot.size, &plot.title);
-        if let Some(g) = crate::plot::test_util::gallery("polygon") {
+        if let Some(g) = crate::test_util::gallery("polygon") {
             polygon_plot(&g, &plot).expect("gallery");
         }
     }

@@ -6,7 +6,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::{DrawResult, MAX_SIDE, Msg, PlotError, Render, anchored, font, write_both};
+use crate::{DrawResult, MAX_SIDE, Msg, PlotError, Render, anchored, font, write_both};
 
 /// A table drawn as an image (booktabs style: rules above and below the
 /// header and at the bottom, light zebra stripes).
@@ -254,7 +254,7 @@ impl Render for Prepared<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plot::test_util::check_outputs;
+    use crate::test_util::check_outputs;
 
     pub(crate) fn sample() -> TablePicture {
         TablePicture {
@@ -288,7 +288,7 @@ mod tests {
         let files = table_picture(&dir.path().join("table"), &t).expect("table");
         check_outputs(&files, size, "Vehicle parameters");
         assert!(size.0 > 300 && size.1 > 150, "{size:?}");
-        if let Some(g) = crate::plot::test_util::gallery("table") {
+        if let Some(g) = crate::test_util::gallery("table") {
             table_picture(&g, &t).expect("gallery");
         }
     }

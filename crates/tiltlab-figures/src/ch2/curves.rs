@@ -9,9 +9,9 @@ use super::{
     general, grid_argmax_half_degree, hex, located_max, rounds_to, sweep, worst_rel,
 };
 use crate::FigureError;
-use crate::common::{golden_max, roots};
-use crate::plot::{LegendPosition, LinePlot, Marker, Series, SeriesStyle, VLine, line_plot};
-use crate::registry::{Context, Output, fmt_f64};
+use crate::figure::{Check, Context, Output, fmt_f64};
+use tiltlab_plot::{LegendPosition, LinePlot, Marker, Series, SeriesStyle, VLine, line_plot};
+use tiltlab_polytope::search::{golden_max, roots};
 
 /// Axis label of the cant angle.
 const ALPHA_LABEL: &str = "cant angle α [deg]";
@@ -21,6 +21,13 @@ const EQUAL_VOLUME: f64 = 32_000.0;
 
 /// Golden-section tolerance (deg).
 const GOLDEN_TOL: f64 = 1e-9;
+/// A grid maximum's α equals the printed table column (grid values are 0.5° apart).
+const GRID_TOL: f64 = 1e-9;
+/// Agreement (deg) of a located maximum with the closed-form angle it should sit at (and of a
+/// regular hexagon's edge lengths, N).
+const LOCATED_TOL_DEG: f64 = 1e-6;
+/// Floor of the relative gap between the closed-form and the general routes.
+const ROUTE_FLOOR: f64 = 1e-6;
 
 /// Largest α probed (deg): just inside Γ_α = [0°, 90°).
 const ALPHA_END: f64 = 89.999;
@@ -127,7 +134,7 @@ pub(super) fn fig_2_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         &["alpha_deg", "V_FB_closed_form", "V_FB_general"],
         &data,
     )?;
-    let gap = route_gap(&rows, v, 1e-6);
+    let gap = route_gap(&rows, v, ROUTE_FLOOR);
     note_routes(out, "V_FB", gap, rows.len());
 
     // Maximum: golden section on (2.7); exact at tan α = √2 with V = 8 (c_f ū)³.
@@ -182,22 +189,28 @@ pub(super) fn fig_2_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
 
     // Checks against the thesis.
     out.check(
-        "α of the V_FB maximum (§2.4: 'a maximum occurring near α ∼ 55°'; ±0.5°)",
-        "~55°",
-        format!("{a_max:.3}° (exact atan √2 = {a_exact:.4}°)"),
-        Some((a_max - 55.0).abs() <= 0.5),
+        Check::absolute(
+            "α of the V_FB maximum (§2.4: 'a maximum occurring near α ∼ 55°'; ±0.5°)",
+            55.0,
+            a_max,
+            0.5,
+        )
+        .shown(
+            "~55°",
+            format!("{a_max:.3}° (exact atan √2 = {a_exact:.4}°)"),
+        ),
     );
-    out.check(
+    out.check(Check::rule(
         "α of the V_FB maximum on Table 2.3's 0.5° grid (§2.7: 'V_FB reaches its maximum at \
          α = 54.5°')",
         "54.5°",
         format!("{}°", grid_argmax_half_degree(v)),
-        Some((grid_argmax_half_degree(v) - 54.5).abs() < 1e-9),
-    );
+        (grid_argmax_half_degree(v) - 54.5).abs() < GRID_TOL,
+    ));
     let printed = [36.8, 71.3];
     for (j, p) in printed.iter().enumerate() {
         let ours = eq.get(j).copied().unwrap_or(f64::NAN);
-        out.check(
+        out.check(Check::rule(
             format!(
                 "equal-volume angle {} (V_FB = 32 000 N³, Fig 2.2{})",
                 j + 1,
@@ -205,8 +218,8 @@ pub(super) fn fig_2_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
             ),
             format!("{p}°"),
             format!("{ours:.3}°"),
-            Some(eq.len() == 2 && rounds_to(ours, *p, 1)),
-        );
+            eq.len() == 2 && rounds_to(ours, *p, 1),
+        ));
     }
     out.note(format!(
         "Maximum located by golden-section search on (2.7): α = {a_max:.4}° (exactly atan √2 = \
@@ -310,7 +323,7 @@ pub(super) fn fig_2_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         &["alpha_deg", "case", "A_FBh_closed_form", "A_FBh_general"],
         &csv_rows(&rows, &[&f]),
     )?;
-    let gap = route_gap(&rows, f, 1e-6);
+    let gap = route_gap(&rows, f, ROUTE_FLOOR);
     note_routes(out, "A_FBh", gap, rows.len());
 
     let b = boundaries_deg(G);
@@ -342,25 +355,31 @@ pub(super) fn fig_2_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         .insert("hover_limit_alpha_deg".into(), json!(b[2]));
 
     out.check(
-        "α of the A_FBh maximum vs α of the V_FB maximum (§2.5: 'a tilt angle similar'; ±1°)",
-        format!("similar to V_FB's ({a_vfb:.2}°)"),
-        format!("{a_max:.3}°"),
-        Some((a_max - a_vfb).abs() <= 1.0),
+        Check::absolute(
+            "α of the A_FBh maximum vs α of the V_FB maximum (§2.5: 'a tilt angle similar'; ±1°)",
+            a_vfb,
+            a_max,
+            1.0,
+        )
+        .shown(
+            format!("similar to V_FB's ({a_vfb:.2}°)"),
+            format!("{a_max:.3}°"),
+        ),
     );
-    out.check(
+    out.check(Check::rule(
         "largest admissible α (end of case C) vs the 90° range of V_FB (§2.5: 'smaller by \
          approximately 20°'; ±2.5°)",
         "≈ 20°",
         format!("90° − {:.2}° = {:.2}°", b[2], 90.0 - b[2]),
-        Some((90.0 - b[2] - 20.0).abs() <= 2.5),
-    );
-    out.check(
+        (90.0 - b[2] - 20.0).abs() <= 2.5,
+    ));
+    out.check(Check::rule(
         "α of the A_FBh maximum on Table 2.3's 0.5° grid (§2.7: 54.5° 'nearly maximizes \
          A_FBh'; Table 2.3's column 55° has the largest printed A_FBh, 1506)",
         "55°",
         format!("{}°", grid_argmax_half_degree(f)),
-        Some((grid_argmax_half_degree(f) - 55.0).abs() < 1e-9),
-    );
+        (grid_argmax_half_degree(f) - 55.0).abs() < GRID_TOL,
+    ));
     out.note(format!(
         "Maximum A_FBh = {v_max:.1} N² at α = {a_max:.3}° (case B; golden-section search); the \
          V_FB maximum is at {a_vfb:.3}°. Case boundaries (bands): A→B {:.2}°, B→C {:.2}°, C→D \
@@ -402,8 +421,8 @@ pub(super) fn fig_2_5(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         ],
         &csv_rows(&rows, &[&fi, &fo]),
     )?;
-    note_routes(out, "r_i", route_gap(&rows, fi, 1e-6), rows.len());
-    note_routes(out, "r_o", route_gap(&rows, fo, 1e-6), rows.len());
+    note_routes(out, "r_i", route_gap(&rows, fi, ROUTE_FLOOR), rows.len());
+    note_routes(out, "r_o", route_gap(&rows, fo, ROUTE_FLOOR), rows.len());
 
     let b = boundaries_deg(G);
     let (ai, vi) = golden_max(|a| closed_at(a, fi), 0.0, b[2], GOLDEN_TOL);
@@ -456,35 +475,37 @@ pub(super) fn fig_2_5(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     out.facts.insert("r_i_max_alpha_deg".into(), json!(ai));
     out.facts.insert("r_o_max_alpha_deg".into(), json!(ao));
 
-    out.check(
+    out.check(Check::rule(
         "α of the r_o maximum = where cases B and C meet (§2.5; ±1e-6°)",
         format!("B/C boundary ({:.4}°)", b[1]),
         format!("{ao:.6}°"),
-        Some((ao - b[1]).abs() <= 1e-6),
-    );
-    out.check(
+        (ao - b[1]).abs() <= LOCATED_TOL_DEG,
+    ));
+    out.check(Check::rule(
         "r_i maximum in case B where the section is a regular hexagon (§2.5; ±1e-6°)",
         format!("case B, regular hexagon ({a_regular:.4}°)"),
         format!(
             "{ai:.6}°, case {}, edge lengths equal to {edge_spread:.1e}",
             case_letter(case_i)
         ),
-        Some(case_i == HoverCase::B && (ai - a_regular).abs() <= 1e-6 && edge_spread < 1e-6),
-    );
-    out.check(
+        case_i == HoverCase::B
+            && (ai - a_regular).abs() <= LOCATED_TOL_DEG
+            && edge_spread < LOCATED_TOL_DEG,
+    ));
+    out.check(Check::rule(
         "α of the r_i maximum on Table 2.3's 0.5° grid (Table 2.3's column 49.5°, largest \
          printed r_i 19.81)",
         "49.5°",
         format!("{}°", grid_argmax_half_degree(fi)),
-        Some((grid_argmax_half_degree(fi) - 49.5).abs() < 1e-9),
-    );
-    out.check(
+        (grid_argmax_half_degree(fi) - 49.5).abs() < GRID_TOL,
+    ));
+    out.check(Check::rule(
         "α of the r_o maximum on Table 2.3's 0.5° grid (Table 2.3's column 60.5°, largest \
          printed r_o 30.34)",
         "60.5°",
         format!("{}°", grid_argmax_half_degree(fo)),
-        Some((grid_argmax_half_degree(fo) - 60.5).abs() < 1e-9),
-    );
+        (grid_argmax_half_degree(fo) - 60.5).abs() < GRID_TOL,
+    ));
     out.note(format!(
         "r_o is largest ({vo:.3} N) at α = {ao:.4}°, exactly the B/C boundary: the section is \
          then a triangle with its vertices on the case-A triangle's perimeter. r_i is largest \
@@ -531,7 +552,7 @@ pub(super) fn fig_2_8(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         &["alpha_deg", "case", "V_FBh_closed_form", "V_FBh_general"],
         &csv_rows(&rows, &[&f]),
     )?;
-    note_routes(out, "V_FBh", route_gap(&rows, f, 1e-6), rows.len());
+    note_routes(out, "V_FBh", route_gap(&rows, f, ROUTE_FLOOR), rows.len());
 
     let b = boundaries_deg(G);
     let (a_max, v_max) = golden_max(|a| closed_at(a, f), 0.0, b[2], GOLDEN_TOL);
@@ -592,18 +613,21 @@ pub(super) fn fig_2_8(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     out.facts.insert("V_FBh_max_N3".into(), json!(v_max));
 
     out.check(
-        "α of the V_FBh maximum (§2.6: 'approximately α ≈ 42°'; ±0.5°)",
-        "≈ 42°",
-        format!("{a_max:.3}°"),
-        Some(rounds_to(a_max, 42.0, 0)),
+        Check::printed(
+            "α of the V_FBh maximum (§2.6: 'approximately α ≈ 42°'; ±0.5°)",
+            42.0,
+            0,
+            a_max,
+        )
+        .shown("≈ 42°", format!("{a_max:.3}°")),
     );
-    out.check(
+    out.check(Check::rule(
         "case of the V_FBh maximum (§2.6: 'within the parameter range of case B')",
         "B",
         case_letter(case),
-        Some(case == HoverCase::B),
-    );
-    out.check(
+        case == HoverCase::B,
+    ));
+    out.check(Check::rule(
         "V_FBh peaks at a smaller α than V_FB, A_FBh and r_o (§2.6)",
         "smaller",
         others
@@ -611,8 +635,8 @@ pub(super) fn fig_2_8(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
             .map(|(n, a)| format!("{n} at {a:.2}°"))
             .collect::<Vec<_>>()
             .join(", "),
-        Some(others.iter().all(|(_, a)| *a > a_max)),
-    );
+        others.iter().all(|(_, a)| *a > a_max),
+    ));
     out.note(format!(
         "Maximum V_FBh = {v_max:.1} N³ at α = {a_max:.3}° (case B; golden-section search on \
          (2.12)); thesis ≈ 42°. With g₀ = 9.80665 the maximum is {v_g0:.1} N³ at {a_g0:.3}°. \

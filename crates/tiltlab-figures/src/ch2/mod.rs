@@ -53,8 +53,8 @@ use tiltlab_polytope::hover::{HoverSection, extra_hovering_polytope, hover_secti
 use tiltlab_polytope::{Method, Polytope, zero_moment_polytope};
 
 use crate::FigureError;
-use crate::plot::Band;
-use crate::registry::{Context, FigureSpec};
+use crate::figure::{Context, FigureSpec};
+use tiltlab_plot::Band;
 
 /// Gravity used throughout the chapter (m/s²).
 const G: f64 = presets::G_THESIS;
@@ -335,11 +335,7 @@ fn closed_at(alpha_deg: f64, f: impl Fn(&Metrics) -> f64) -> f64 {
     hex(alpha_deg, G).map_or(f64::NAN, |p| f(&Metrics::closed(&p)))
 }
 
-/// Whether `value` rounded to `decimals` places equals `printed`.
-fn rounds_to(value: f64, printed: f64, decimals: i32) -> bool {
-    let s = 10_f64.powi(decimals);
-    ((value * s).round() - (printed * s).round()).abs() < 0.5
-}
+use crate::figure::rounds_to;
 
 /// A located maximum as JSON, with the general route's value at the same angle.
 fn located_max(
@@ -379,7 +375,7 @@ fn grid_argmax_half_degree(f: impl Fn(&Metrics) -> f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::registry::run_one;
+    use crate::figure::run_one;
 
     #[test]
     fn every_spec_runs_in_quick_mode() {

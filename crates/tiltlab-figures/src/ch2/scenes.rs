@@ -8,9 +8,12 @@ use tiltlab_polytope::closed_form::{self, HoverCase};
 
 use super::{G, General, REPRESENTATIVE, case_letter, general, hex, platform, worst_rel};
 use crate::FigureError;
-use crate::common::{BLUE, GREEN, ORANGE, RED, plane_mesh, polytope_mesh};
-use crate::plot::{Mesh, Scene3d, scene3d};
-use crate::registry::{Context, Output};
+use crate::figure::{Check, Context, Output};
+use crate::meshes::{BLUE, GREEN, ORANGE, RED, plane_mesh, polytope_mesh};
+use tiltlab_plot::{Mesh, Scene3d, scene3d};
+
+/// Identities checked to round-off: relative gap (ψ: degrees) below which two routes agree.
+const ROUND_OFF_RTOL: f64 = 1e-9;
 
 type V3 = [f64; 3];
 
@@ -255,21 +258,21 @@ pub(super) fn fig_2_6(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
             &frame_scene(a, case_letter(case))?,
         ))?;
         let rel = worst_rel(std::iter::once((v_fbh_cf, g.metrics.v_fbh)), 1e-6);
-        out.check(
+        out.check(Check::rule(
             format!(
                 "V_FBh (2.12) vs exact clip of F_B, case {}, α = {a}°",
                 case_letter(case)
             ),
             format!("{v_fbh_cf:.3} N³ ((2.12))"),
             format!("{:.3} N³ (clip)", g.metrics.v_fbh),
-            Some(rel < 1e-9),
-        );
-        out.check(
+            rel < ROUND_OFF_RTOL,
+        ));
+        out.check(Check::rule(
             format!("α = {a}° lies in case {}", case_letter(case)),
             case_letter(case),
             case_letter(found),
-            Some(found == case),
-        );
+            found == case,
+        ));
         cases.push(json!({
             "case": case_letter(case),
             "alpha_deg": a,
@@ -426,48 +429,48 @@ pub(super) fn fig_2_7(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     out.json(&ctx.dir, "data.json", &data)?;
     out.text(&ctx.dir, "extra_hovering.obj", &g.above.to_obj())?;
 
-    out.check(
+    out.check(Check::rule(
         "α = 25° lies in case B (Fig 2.7 caption)",
         "B",
         case_letter(case),
-        Some(case == HoverCase::B),
-    );
-    out.check(
+        case == HoverCase::B,
+    ));
+    out.check(Check::rule(
         "V_FBh: (2.12) case B vs exact clip of F_B",
         format!("{v_fbh:.4} N³ ((2.12))"),
         format!("{:.4} N³ (clip)", g.metrics.v_fbh),
-        Some(rel(v_fbh, g.metrics.v_fbh) < 1e-9),
-    );
-    out.check(
+        rel(v_fbh, g.metrics.v_fbh) < ROUND_OFF_RTOL,
+    ));
+    out.check(Check::rule(
         "V_FBh: (2.12) vs explicit P̄ − 3 P̲ built from the generators",
         format!("{v_fbh:.4} N³"),
         format!("{v_geom:.4} N³"),
-        Some(rel(v_fbh, v_geom) < 1e-9),
-    );
-    out.check(
+        rel(v_fbh, v_geom) < ROUND_OFF_RTOL,
+    ));
+    out.check(Check::rule(
         "base of P̄ = A_FBh + 3 A_Δ (§2.6)",
         format!("{:.4} N²", area + 3.0 * terms.area_delta),
         format!("{big_area:.4} N² (from its vertices)"),
-        Some(rel(area + 3.0 * terms.area_delta, big_area) < 1e-9),
-    );
-    out.check(
+        rel(area + 3.0 * terms.area_delta, big_area) < ROUND_OFF_RTOL,
+    ));
+    out.check(Check::rule(
         "ℓ_Δ = 2 sin 60° h_Δ tan ψ (§2.6) vs the small base's side",
         format!("{:.5} N", terms.l_delta),
         format!("{small_side:.5} N"),
-        Some(rel(terms.l_delta, small_side) < 1e-9),
-    );
-    out.check(
+        rel(terms.l_delta, small_side) < ROUND_OFF_RTOL,
+    ));
+    out.check(Check::rule(
         "h_Δ = h₊ − 2 c_α c_f ū (§2.6) vs the small pyramid's height",
         format!("{:.5} N", terms.h_delta),
         format!("{small_height:.5} N"),
-        Some(rel(terms.h_delta, small_height) < 1e-9),
-    );
-    out.check(
+        rel(terms.h_delta, small_height) < ROUND_OFF_RTOL,
+    ));
+    out.check(Check::rule(
         "ψ (angle between a generator edge and the height) = α (SPEC-NOTES)",
         format!("{a}°"),
         format!("{:.6}°", psi_geom.to_degrees()),
-        Some((psi_geom.to_degrees() - a).abs() < 1e-9),
-    );
+        (psi_geom.to_degrees() - a).abs() < ROUND_OFF_RTOL,
+    ));
     out.note(format!(
         "α = 25° (thesis), case B. h_max = 6 c_f c_α ū = {:.3} N, h₊ = h_max − mg = {:.3} N, \
          h_Δ = h₊ − 2 c_α c_f ū = {:.3} N, ψ = α, a = h_Δ tan ψ = {:.3} N, ℓ_Δ = √3 a = {:.3} N, \

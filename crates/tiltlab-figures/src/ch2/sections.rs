@@ -9,8 +9,11 @@ use tiltlab_polytope::closed_form::{self, HexParams, HoverCase};
 
 use super::{G, REPRESENTATIVE, case_letter, general, hex};
 use crate::FigureError;
-use crate::plot::{Circle, Marker, Polygon2, PolygonPlot, polygon_plot};
-use crate::registry::{Context, Output, fmt_f64};
+use crate::figure::{Check, Context, Output, fmt_f64};
+use tiltlab_plot::{Circle, Marker, Polygon2, PolygonPlot, polygon_plot};
+
+/// Largest vertex distance (relative to r_o) at which two section routes agree.
+const GAP_RTOL: f64 = 1e-9;
 
 /// √3.
 const SQRT_3: f64 = 1.732_050_807_568_877_2;
@@ -354,13 +357,13 @@ pub(super) fn fig_2_4(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
                 },
             }),
         );
-        out.check(
+        out.check(Check::rule(
             format!("α = {a}° lies in case {letter} (closed_form::hover_case)"),
             letter,
             case_letter(ev.case),
-            Some(ev.case == case),
-        );
-        out.check(
+            ev.case == case,
+        ));
+        out.check(Check::rule(
             format!("case {letter} (α = {a}°): section shape (§2.5)"),
             if case == HoverCase::B {
                 "hexagon (6 vertices)"
@@ -368,14 +371,14 @@ pub(super) fn fig_2_4(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
                 "equilateral triangle (3 vertices)"
             },
             format!("{} vertices (general route)", ev.general_polygon.len()),
-            Some(ev.general_polygon.len() == case.vertex_count()),
-        );
-        out.check(
+            ev.general_polygon.len() == case.vertex_count(),
+        ));
+        out.check(Check::rule(
             format!("case {letter} (α = {a}°): Table 2.2 vertices vs general route section"),
             "Table 2.2",
             format!("worst distance {:.1e} N", ev.worst_gap),
-            Some(ev.worst_gap <= 1e-9 * r_o.max(1.0)),
-        );
+            ev.worst_gap <= GAP_RTOL * r_o.max(1.0),
+        ));
         // The case-A triangle evaluated at this α (the hexagon's vertices lie on it in case B).
         let sym = Sym::new(&ev.params);
         let tri_a: [[f64; 2]; 3] = {
@@ -392,12 +395,12 @@ pub(super) fn fig_2_4(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
                 &ev.vertices.iter().map(|v| v.f).collect::<Vec<_>>(),
                 &tri_a,
             );
-            out.check(
+            out.check(Check::rule(
                 format!("case B (α = {a}°): hexagon vertices lie on the case-A triangle (§2.5)"),
                 "on its perimeter",
                 format!("largest distance {d:.1e} N"),
-                Some(d <= 1e-9 * r_o),
-            );
+                d <= GAP_RTOL * r_o,
+            ));
             polygons.push(Polygon2 {
                 vertices: tri_a.iter().map(|v| (v[0], v[1])).collect(),
                 label: "case-A triangle (Table 2.2 A at this α)".into(),

@@ -12,8 +12,8 @@ use super::{
     platform, rounds_to, worst_rel,
 };
 use crate::FigureError;
-use crate::plot::{TablePicture, table_picture};
-use crate::registry::{Context, Output, fmt_f64};
+use crate::figure::{Check, Context, Output, fmt_f64};
+use tiltlab_plot::{TablePicture, table_picture};
 
 /// Table 2.1: the platform parameters, and derived quantities in `data.json`.
 pub(super) fn table_2_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
@@ -71,12 +71,12 @@ pub(super) fn table_2_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
         &rows,
     )?;
     for (sym, _, unit, v, printed, exact) in &params {
-        out.check(
+        out.check(Check::rule(
             format!("{sym} [{unit}] (preset vs Table 2.1)"),
             *printed,
             fmt_f64(*v),
-            Some(worst_rel(std::iter::once((*v, *exact)), 1e-300) < 1e-15),
-        );
+            worst_rel(std::iter::once((*v, *exact)), 1e-300) < 1e-15,
+        ));
     }
     // The closed-form module carries its own copy of the constants: they must agree.
     let hp = hex(0.0, G)?;
@@ -89,12 +89,12 @@ pub(super) fn table_2_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
         .into_iter(),
         1e-300,
     ) < 1e-15;
-    out.check(
+    out.check(Check::rule(
         "closed_form::HexParams::table_2_1 uses the same c_f, ū, m as the model preset",
         "Table 2.1",
         if same { "identical" } else { "different" },
-        Some(same),
-    );
+        same,
+    ));
 
     let k = presets::TABLE_2_1_CF * presets::TABLE_2_1_UMAX;
     let w = presets::TABLE_2_1_MASS * G;
@@ -208,21 +208,21 @@ pub(super) fn table_2_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
             ]);
         }
         let tol = 1e-9 * ev.general_radii.1.max(1.0);
-        out.check(
+        out.check(Check::rule(
             format!(
                 "case {letter} (α = {a}°): Table 2.2 f_x, f_y = H_α ũ_B (f_z = mg) = closed_form \
                  = general route vertices"
             ),
             "Table 2.2",
             format!("worst distance {:.1e} N", ev.worst_gap),
-            Some(ev.worst_gap <= tol),
-        );
-        out.check(
+            ev.worst_gap <= tol,
+        ));
+        out.check(Check::rule(
             format!("case {letter}: number of vertices n_{letter}"),
             format!("{}", case.vertex_count()),
             format!("{} (general route)", ev.general_polygon.len()),
-            Some(ev.general_polygon.len() == case.vertex_count()),
-        );
+            ev.general_polygon.len() == case.vertex_count(),
+        ));
         if case == HoverCase::B {
             // (2.10) in the printed order vs the cyclic one.
             let printed: Vec<[f64; 2]> = (1..=6)
@@ -499,12 +499,12 @@ pub(super) fn table_2_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
                     what.push_str(" — the printed V_FBh row matches g₀ = 9.80665 (see notes)");
                 }
             }
-            out.check(
+            out.check(Check::rule(
                 what,
                 fmt_f64(s.printed[j]),
                 format!("{v:.4} (→ {v:.d$})"),
-                Some(ok),
-            );
+                ok,
+            ));
             ours_cells.push(format!("{v:.d$}{}", if ok { "" } else { " *" }));
             printed_cells.push(format!("{:.d$}", s.printed[j]));
         }

@@ -15,11 +15,13 @@
 //! Angles are degrees in every data file (`_deg` columns) and radians in the library calls.
 //! Platform: Table 2.1 (m = 3.5 kg, ℓ = 0.385 m, c_f = 1.5e−3, c_τ = 4.59e−5, ū = 108², g = 9.81).
 
-use crate::registry::FigureSpec;
+use crate::figure::FigureSpec;
 
+mod fields;
+mod peaks;
+mod pictures;
 mod tilt;
 mod unconstrained;
-mod util;
 mod validation;
 mod zero_moment;
 
@@ -88,9 +90,9 @@ pub fn specs() -> Vec<FigureSpec> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::registry::run_one;
+    use crate::figure::run_one;
 
-    fn run(id: &str) -> (tempfile::TempDir, crate::registry::RunRecord) {
+    fn run(id: &str) -> (tempfile::TempDir, crate::figure::FigureRun) {
         let dir = tempfile::tempdir().expect("tempdir");
         let spec = specs()
             .into_iter()
@@ -100,7 +102,7 @@ mod tests {
         (dir, rec)
     }
 
-    fn check_files(rec: &crate::registry::RunRecord) -> &crate::registry::Output {
+    fn check_files(rec: &crate::figure::FigureRun) -> &crate::figure::Output {
         let out = match &rec.result {
             Ok(o) => o,
             Err(e) => panic!("{} failed: {e}", rec.id),
@@ -222,7 +224,7 @@ mod tests {
         use tiltlab_polytope::metrics::{Metric, evaluate};
         for (a, b) in [(175.5, -5.0), (85.5, -1.0)] {
             let at = |a: f64| {
-                let p = util::star(6, a, b).expect("platform");
+                let p = fields::star(6, a, b).expect("platform");
                 evaluate(&p, tiltlab_polytope::Method::Exact, &[Metric::VFB]).expect("value")[0]
             };
             let (lo, mid, hi) = (at(a - 0.5), at(a), at(a + 0.5));
@@ -236,7 +238,7 @@ mod tests {
 
     #[test]
     fn nelder_mead_finds_a_smooth_maximum() {
-        let r = util::nelder_mead_max(
+        let r = tiltlab_polytope::search::nelder_mead_max(
             |x| -((x[0] - 1.5).powi(2) + 3.0 * (x[1] + 0.25).powi(2)),
             [0.0, 0.0],
             0.5,

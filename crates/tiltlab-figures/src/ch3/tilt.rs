@@ -7,14 +7,13 @@ use tiltlab_polytope::sphere::{
     ball_intersection_volume, dome_volume, max_hover_tilt, radial_quadrature_volume,
 };
 
-use super::util::{
-    DegGrid, argmax, force_scene, grid_rows, heatmap_of, metric_fields, metrics_at, overlay,
-    ranges, rel_diff, report_failures, star,
-};
+use super::fields::{DegGrid, argmax, metric_fields, metrics_at, ranges, report_failures, star};
+use super::pictures::{force_scene, grid_rows, heatmap_of, overlay};
 use crate::FigureError;
-use crate::common::{BLUE, GREEN, dome_mesh, polytope_mesh};
-use crate::plot::{LegendPosition, LinePlot, Marker, Series, VLine, heatmap, line_plot, scene3d};
-use crate::registry::{Context, Output};
+use crate::figure::rel_diff;
+use crate::figure::{Check, Context, Output};
+use crate::meshes::{BLUE, GREEN, dome_mesh, polytope_mesh};
+use tiltlab_plot::{LegendPosition, LinePlot, Marker, Series, VLine, heatmap, line_plot, scene3d};
 
 /// Fig 3.7: F_B at α = 34.4°, β = 10° with the sphere ‖f‖ = mg inside it.
 pub(crate) fn fig_3_7(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureError> {
@@ -67,16 +66,11 @@ pub(crate) fn fig_3_7(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     );
     scene.size = (1000, 800);
     out.picture(scene3d(&ctx.dir.join("dome"), &scene))?;
-    out.check(
-        "dome volume: exact facet-wise route vs direct radial quadrature",
-        "(not printed)",
-        format!(
+    out.check(Check::rule("dome volume: exact facet-wise route vs direct radial quadrature", "(not printed)", format!(
             "V(F_B ∩ ball) = {ball:.2} N³ exact vs {q_ball:.2} N³ quadrature ({n_theta}×{}; rel. diff {:.1e})",
             2 * n_theta,
             rel_diff(q_ball, ball)
-        ),
-        Some(rel_diff(q_ball, ball) < 1e-2),
-    );
+        ), rel_diff(q_ball, ball) < 1e-2));
     out.note(format!(
         "Dome volume = V(F_B) − V(F_B ∩ B_mg) with V(F_B ∩ B_mg) = ⅓∮ min(ρ(d), mg)³ dΩ evaluated facet by facet \
          (sphere::ball_intersection_volume, ~1e−12); cross-checked by a direct product rule over the sphere \
@@ -88,7 +82,7 @@ pub(crate) fn fig_3_7(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
 
 /// β values of the profiles of Fig 3.8 (deg).
 fn profile_betas(quick: bool) -> Vec<f64> {
-    crate::common::degrees(-90.0, 90.0, if quick { 61 } else { 361 })
+    super::fields::degrees(-90.0, 90.0, if quick { 61 } else { 361 })
 }
 
 /// The α values of the β profiles (deg).
@@ -205,7 +199,7 @@ pub(crate) fn fig_3_8(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
 
     // The claims, tested on a fine α line at β = 0 … 20°.
     (ctx.progress)("claims");
-    let alphas = crate::common::degrees(0.5, 89.5, if ctx.quick { 90 } else { 357 });
+    let alphas = super::fields::degrees(0.5, 89.5, if ctx.quick { 90 } else { 357 });
     let test_betas = [2.5, 5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0];
     let mut summary = serde_json::Map::new();
     let mut verdicts = Vec::new();
@@ -267,25 +261,20 @@ pub(crate) fn fig_3_8(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
                 "fraction_alpha_below_optimal_with_benefit": frac_benef_below_opt,
             }),
         );
-        out.check(
+        out.check(Check::rule(
             format!("tilt ({def} azimuth): increasing β increases the maximum tilt when α < 35°"),
             "increase for α < 35°",
             format!(
                 "increase (β: 0 → 1°) on {:.0} % of α < 35°; holds for α ∈ {incr_ranges}",
                 100.0 * frac_incr_below35
             ),
-            Some(frac_incr_below35 == 1.0),
-        );
-        out.check(
-            format!("tilt ({def} azimuth): β up to 20° beneficial when α is below the optimal α"),
-            "beneficial for α < α_opt",
-            format!(
+            frac_incr_below35 == 1.0,
+        ));
+        out.check(Check::rule(format!("tilt ({def} azimuth): β up to 20° beneficial when α is below the optimal α"), "beneficial for α < α_opt", format!(
                 "α_opt(β = 0) = {a_opt:.2}° (max tilt {t_opt:.2}°); every β ∈ (0, 20°] at least as good as β = 0 on \
                  {:.0} % of α < α_opt (holds for α ∈ {benef_ranges})",
                 100.0 * frac_benef_below_opt
-            ),
-            Some(frac_benef_below_opt == 1.0),
-        );
+            ), frac_benef_below_opt == 1.0));
         verdicts.push((def, frac_incr_below35, frac_benef_below_opt));
     }
     out.json(

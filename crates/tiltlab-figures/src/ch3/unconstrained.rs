@@ -6,14 +6,18 @@ use tiltlab_model::presets::TABLE_2_1_UMAX;
 use tiltlab_polytope::metrics::Metric;
 use tiltlab_polytope::zonotope::unconstrained_polytope;
 
-use super::util::{
-    DegGrid, RefinedPeak, argmax, grid_rows, heatmap_of, metrics_at, peak_markers, peaks_json,
-    refined_peaks, star, surface_meshes, surface_unit, thrust_max, vf_at, vf_field,
-};
+use super::fields::{DegGrid, argmax, metrics_at, star, thrust_max, vf_at, vf_field};
+use super::peaks::{peak_markers, peaks_json, refined_peaks};
+use super::pictures::{grid_rows, heatmap_of, surface_meshes, surface_unit};
 use crate::FigureError;
-use crate::common::{GREEN, golden_max, polytope_mesh};
-use crate::plot::{LegendPosition, LinePlot, Scene3d, Series, heatmap, line_plot, scene3d};
-use crate::registry::{Context, Output};
+use crate::figure::{Check, Context, Output};
+use crate::meshes::{GREEN, polytope_mesh};
+use tiltlab_plot::{LegendPosition, LinePlot, Scene3d, Series, heatmap, line_plot, scene3d};
+use tiltlab_polytope::search::RefinedPeak;
+use tiltlab_polytope::search::golden_max;
+
+/// Relative deviation below which two routes to the same V_F agree (round-off).
+const IDENTITY_TOL: f64 = 1e-9;
 
 /// Grid of Figs 3.2 / A.1: α ∈ [0°, 180°] × β ∈ [−90°, 90°].
 fn vf_grid(quick: bool) -> DegGrid {
@@ -90,12 +94,12 @@ fn vf_map(
         show_axes: true,
     };
     out.picture(scene3d(&ctx.dir.join("surface"), &surface))?;
-    out.check(
+    out.check(Check::rule(
         format!("number of V_F peaks over α ∈ [0°, 180°) × β ∈ [−90°, 90°] ({platform_name})"),
         format!("{n_rotors} (= number of rotors)"),
         format!("{}", peaks.len()),
-        Some(peaks.len() == n_rotors),
-    );
+        peaks.len() == n_rotors,
+    ));
     out.facts.insert("n_peaks".into(), json!(peaks.len()));
     out.facts.insert(
         "peak_values_N3".into(),
@@ -162,12 +166,12 @@ pub(crate) fn fig_3_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     let row_dev = rows
         .iter()
         .filter(|r| r[2] > 1e-9 * vfb0_max)
-        .map(|r| super::util::rel_diff(r[1], r[2]))
+        .map(|r| crate::figure::rel_diff(r[1], r[2]))
         .fold(0.0, f64::max);
     let closed_dev = rows
         .iter()
         .filter(|r| r[3] > 1e-9 * vfb0_max)
-        .map(|r| super::util::rel_diff(r[2], r[3]))
+        .map(|r| crate::figure::rel_diff(r[2], r[3]))
         .fold(0.0, f64::max);
     let series = vec![
         Series::line(
@@ -208,24 +212,19 @@ pub(crate) fn fig_3_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         "u_max_Hz2": TABLE_2_1_UMAX,
     });
     out.json(&ctx.dir, "data.json", &scalars)?;
-    out.check(
+    out.check(Check::rule(
         "peak V_F vs the maximum of V_F restricted to β = 0",
         "\"quite higher\"",
         format!(
             "peak {peak_max:.1} N³ vs β = 0 max {vf0_max:.1} N³ (at α = {a_vf:.2}°): ratio {:.3}",
             peak_max / vf0_max
         ),
-        Some(peak_max / vf0_max > 1.05),
-    );
-    out.check(
-        "β = 0 row of Fig 3.2 \"demonstrates data agreement\" with Fig 2.2a",
-        "agreement (Fig 2.2a plots V_FB(α), (2.7))",
-        format!(
+        peak_max / vf0_max > 1.05,
+    ));
+    out.check(Check::rule("β = 0 row of Fig 3.2 \"demonstrates data agreement\" with Fig 2.2a", "agreement (Fig 2.2a plots V_FB(α), (2.7))", format!(
             "V_F(α, 0) = V_FB(α, 0) to {row_dev:.1e} relative on every α with V_FB > 0; V_FB = (2.7) to {closed_dev:.1e}; \
              both peak at α = {a_vf:.3}° ({vf0_max:.1} N³)"
-        ),
-        Some(row_dev < 1e-9 && closed_dev < 1e-9),
-    );
+        ), row_dev < IDENTITY_TOL && closed_dev < IDENTITY_TOL));
     out.note(format!(
         "β = 0 comparison with Fig 2.2a (beta0.csv, beta0.png): Fig 3.2 shows the UNCONSTRAINED volume V_F and \
          Fig 2.2a the zero-moment volume V_FB = 12√3 (c_f ū)³ c_α s_α² (2.7). V_F ≠ V_FB in general (e.g. for β ≠ 0), \
@@ -259,7 +258,7 @@ pub(crate) fn fig_a_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     out.text(&ctx.dir, "polytope.obj", &poly.to_obj())?;
     out.picture(scene3d(
         &ctx.dir.join("polytope"),
-        &super::util::force_scene(
+        &super::pictures::force_scene(
             &format!("Fig A.1a: octarotor unconstrained force polytope F_U at α = {a:.2}°, β = {b:.2}° (a V_F peak)"),
             vec![polytope_mesh(&poly, GREEN, 0.45, "F_U")],
         ),

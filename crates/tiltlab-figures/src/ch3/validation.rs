@@ -8,11 +8,13 @@ use tiltlab_polytope::hull::hull;
 use tiltlab_polytope::slice::{Method, zero_moment_polytope};
 use tiltlab_polytope::zonotope::{unconstrained_polytope, unconstrained_volume};
 
-use super::util::{force_scene, rel_diff, star};
+use super::fields::star;
+use super::pictures::force_scene;
 use crate::FigureError;
-use crate::common::{GREEN, polytope_mesh};
-use crate::plot::scene3d;
-use crate::registry::{Context, Output};
+use crate::figure::rel_diff;
+use crate::figure::{Check, Context, Output};
+use crate::meshes::{GREEN, polytope_mesh};
+use tiltlab_plot::scene3d;
 
 /// Validation configuration (deg), Fig 3.3's caption.
 const ALPHA_DEG: f64 = 20.0;
@@ -161,27 +163,22 @@ pub(crate) fn fig_3_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         ),
     ))?;
 
-    out.check(
+    out.check(Check::rule(
         "Fig 3.3a: relative volume difference theory vs measurement (F_U)",
         "< 1 ‰ (text; the caption says < 1 %)",
         fmt_rel(rel_a),
-        Some(rel_a < 1e-3),
-    );
-    out.check(
-        "Fig 3.3b: relative volume difference theory vs measurement (F_B)",
-        "~1 %",
-        format!("{rel_b:.2e} (within the thesis's 1 %; far below it since our plant is the model itself)"),
-        Some(rel_b < 1e-2),
-    );
-    out.check(
+        rel_a < 1e-3,
+    ));
+    out.check(Check::rule("Fig 3.3b: relative volume difference theory vs measurement (F_B)", "~1 %", format!("{rel_b:.2e} (within the thesis's 1 %; far below it since our plant is the model itself)"), rel_b < 1e-2));
+    out.check(Check::rule(
         "Fig 3.3b: the zero-moment inputs produce no moment",
         "zero torque",
         format!(
             "max ‖τ‖ = {tau_max:.2e} N·m ({:.1e} of one rotor's full moment)",
             tau_max / tau_scale
         ),
-        Some(tau_max <= 1e-9 * tau_scale),
-    );
+        tau_max <= 1e-9 * tau_scale,
+    ));
     out.note(
         "Our analogue of the Gazebo test (SPEC-NOTES): the rigid-body model (1.17) with the body clamped at rest \
          (tiltlab_model::dynamics::clamped_wrench reads f = m(v̇ + g e₃), τ = J ω̇). (a) all 2⁶ = 64 vertices of the \

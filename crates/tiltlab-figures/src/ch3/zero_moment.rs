@@ -5,14 +5,17 @@ use serde_json::{Value, json};
 use tiltlab_polytope::metrics::Metric;
 use tiltlab_polytope::slice::{Method, zero_moment_polytope};
 
-use super::util::{
-    DegGrid, argmax, clean, force_scene, grid_rows, heatmap_of, metric_fields, metrics_at,
-    nelder_mead_max, overlay, ranges, report_failures, ring_overlay, star, vf_at, vf_field,
+use super::fields::{
+    DegGrid, argmax, clean, metric_fields, metrics_at, ranges, report_failures, star, vf_at,
+    vf_field,
 };
+use super::pictures::{force_scene, grid_rows, heatmap_of, overlay, ring_overlay};
 use crate::FigureError;
-use crate::common::{BLUE, GREEN, plane_mesh, polytope_mesh, roots};
-use crate::plot::{Marker, heatmap, scene3d};
-use crate::registry::{Context, Output};
+use crate::figure::{Check, Context, Output};
+use crate::meshes::{BLUE, GREEN, plane_mesh, polytope_mesh};
+use tiltlab_plot::{Marker, heatmap, scene3d};
+use tiltlab_polytope::search::nelder_mead_max;
+use tiltlab_polytope::search::roots;
 
 /// Reference configuration of Fig 3.4: the Ch. 2 hexarotor at α = 30°, β = 0 (its V_F is the
 /// highlighted level).
@@ -294,20 +297,15 @@ pub(crate) fn fig_3_5(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         rise_b.first().copied().unwrap_or(f64::NAN),
         rise_b.last().copied().unwrap_or(f64::NAN),
     );
-    out.check(
-        "maximum of V_FB over β lies at β = 0, per α column",
-        "\"any deviation from β = 0 consistently results in a reduction\"",
-        format!(
+    out.check(Check::rule("maximum of V_FB over β lies at β = 0, per α column", "\"any deviation from β = 0 consistently results in a reduction\"", format!(
             "{at0}/{tested} columns ({:.1} %) have their max at β = 0 (failing α: {}); {mono}/{tested} decrease \
              monotonically in |β|; non-monotone columns α ∈ {} (for 12° < α < 80° V_FB rises again from \
              |β| ≈ {rise_lo:.0}°–{rise_hi:.0}° on)",
             100.0 * at0 as f64 / tested.max(1) as f64,
             ranges(&failing, step),
             ranges(&non_mono, step)
-        ),
-        Some(at0 == tested),
-    );
-    out.check(
+        ), at0 == tested));
+    out.check(Check::rule(
         "location of the V_FB optimum",
         "α between 40° and 70°, β close to 0",
         format!(
@@ -319,8 +317,8 @@ pub(crate) fn fig_3_5(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
             clean(r2.x[1]),
             r2.value
         ),
-        Some((40.0..=70.0).contains(&r.x[0]) && r.x[1].abs() < 1.0),
-    );
+        (40.0..=70.0).contains(&r.x[0]) && r.x[1].abs() < 1.0,
+    ));
     out.note(format!(
         "Grid {n}×{n}; V_FB by the exact zero-moment polytope (box-slice vertex enumeration + exact H-representation); \
          the boundary is the zero level of Metric::HoverMargin = max f_z over F_B − mg (mg = 34.335 N), so hover is \
@@ -396,16 +394,11 @@ pub(crate) fn fig_3_6(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     ];
     map.size = (1000, 760);
     out.picture(heatmap(&ctx.dir.join("heatmap"), &map))?;
-    out.check(
-        "β that halves V_FBh at the α of the maximum",
-        "≈ 20°",
-        format!(
+    out.check(Check::rule("β that halves V_FBh at the α of the maximum", "≈ 20°", format!(
             "α* = {a_star:.2}°: V_FBh halves at β = {b_up:.2}° / {b_down:.2}°; V_FBh(α*, ±20°)/max = {:.3} / {:.3}",
             ratio20[0], ratio20[1]
-        ),
-        Some((b_up - 20.0).abs() <= 5.0 && (b_down + 20.0).abs() <= 5.0),
-    );
-    out.check(
+        ), (b_up - 20.0).abs() <= 5.0 && (b_down + 20.0).abs() <= 5.0));
+    out.check(Check::rule(
         "V_FBh is positive only inside the hover boundary",
         "\"positive values only within the hovering boundary region\"",
         {
@@ -416,8 +409,8 @@ pub(crate) fn fig_3_6(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
                 .count();
             format!("{bad} cells with V_FBh > 0 outside the boundary")
         },
-        Some(vh.iter().zip(margin).all(|(v, m)| !(*v > 0.0 && *m < 0.0))),
-    );
+        vh.iter().zip(margin).all(|(v, m)| !(*v > 0.0 && *m < 0.0)),
+    ));
     out.note(format!(
         "Grid {n}×{n}; V_FBh by exact half-space clipping of F_B at f_z = mg (mg = 34.335 N, g = 9.81). Tolerance of \
          the \"β ≈ 20° halves\" check: ±5°. The maximum is refined by Nelder–Mead, the half-volume β by root finding \

@@ -6,14 +6,18 @@ use tiltlab_scenario::ControllerKind;
 use tiltlab_scenario::schema::TrajectorySpec;
 use tiltlab_sim::closed_loop::SensorConfig;
 
-use super::util::{
-    Curve, ERRORS, FC, FC_IDEAL, HC, Job, PLOT_POINTS, POSE, Quantity, SCENARIO_A, SCENARIO_B,
-    SCENARIO_C, SCENARIO_FC_IDEAL, WIND, drag_description, drag_key, load, panel, run_curves, sig3,
-    thinned, trace_table, yaw_error_deg,
+use super::runs::{Curve, Job, run_curves};
+use super::scenarios::{
+    FC, FC_IDEAL, HC, SCENARIO_A, SCENARIO_B, SCENARIO_C, SCENARIO_FC_IDEAL, drag_description,
+    drag_key, load,
+};
+use super::traces::{
+    ERRORS, PLOT_POINTS, POSE, Quantity, WIND, panel, thinned, trace_table, yaw_error_deg,
 };
 use crate::FigureError;
-use crate::plot::{Band, LegendPosition, LinePlot, Series, VLine};
-use crate::registry::{Context, Output};
+use crate::figure::sig3;
+use crate::figure::{Check, Context, Output};
+use tiltlab_plot::{Band, LegendPosition, LinePlot, Series, VLine};
 
 /// Size of the 2 × 3 pose pictures.
 const POSE_SIZE: (u32, u32) = (1800, 1000);
@@ -150,7 +154,7 @@ pub(crate) fn fig_4_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     let e = |k: usize| curves[k].indexes.e_p_mean_m;
     let (e_ideal, e_fc, e_hc) = (e(0), e(1), e(2));
     let ratio = e_fc / e_hc;
-    out.check(
+    out.check(Check::rule(
         "FC-ideal has the smallest mean e_p (run 0)",
         "FC-ideal ≈ best possible (Table 4.2: 0.010 m vs 0.042 / 0.041)",
         format!(
@@ -159,16 +163,16 @@ pub(crate) fn fig_4_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
             sig3(e_fc),
             sig3(e_hc)
         ),
-        Some(e_ideal < e_fc && e_ideal < e_hc),
-    );
-    out.check(
+        e_ideal < e_fc && e_ideal < e_hc,
+    ));
+    out.check(Check::rule(
         "FC and HC comparable in scenario A (mean e_p ratio FC/HC within 0.5–2)",
         "similar tracking (0.042 / 0.041 = 1.02)",
         format!("{ratio:.3}"),
-        Some((0.5..=2.0).contains(&ratio)),
-    );
+        (0.5..=2.0).contains(&ratio),
+    ));
     let any_div = curves.iter().any(|c| c.divergence.is_some());
-    out.check(
+    out.check(Check::rule(
         "no run diverges in scenario A",
         "references followed with very small steady-state errors",
         if any_div {
@@ -176,8 +180,8 @@ pub(crate) fn fig_4_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         } else {
             "none diverged".to_string()
         },
-        Some(!any_div),
-    );
+        !any_div,
+    ));
     out.note(format!(
         "Run 0 (seed {}) of {} (FC-ideal: 100 Hz, no delay, no noise), and of {} with FC and \
          with HC (100 Hz, 12 ms delay, Table 4.1 noise); {} s at a 1 ms plant step. Curves are \
@@ -275,7 +279,7 @@ pub(crate) fn fig_4_4(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
             label: format!("gust onset {} s", g.t_start),
         });
     }
-    out.picture(crate::plot::line_plot(&ctx.dir.join("wind"), &wind))?;
+    out.picture(tiltlab_plot::line_plot(&ctx.dir.join("wind"), &wind))?;
 
     let fc0 = &curves[0];
     let hc0 = &curves[1];
@@ -284,16 +288,16 @@ pub(crate) fn fig_4_4(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         .filter_map(|c| c.diverged_at().map(|t| format!("{} at {t:.2} s", c.label)))
         .collect();
     let fc_div = first_diverging.is_some();
-    out.check(
+    out.check(Check::rule(
         "FC diverges in scenario B (first diverging FC run shown)",
         "FC diverges after just over 42 s",
         match first_diverging {
             Some((k, t)) => format!("FC run {k} diverges at {t:.2} s"),
             None => format!("no FC run diverged among runs 0..{scan_limit}"),
         },
-        Some(fc_div),
-    );
-    out.check(
+        fc_div,
+    ));
+    out.check(Check::rule(
         "HC stays bounded in scenario B (run 0)",
         "HC position tracking almost invariant w.r.t. scenario A",
         match hc0.diverged_at() {
@@ -304,15 +308,15 @@ pub(crate) fn fig_4_4(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
                 sig3(hc0.indexes.e_p_max_m)
             ),
         },
-        Some(hc0.divergence.is_none()),
-    );
+        hc0.divergence.is_none(),
+    ));
     if let Some((_, t)) = first_diverging {
-        out.check(
+        out.check(Check::rule(
             "FC divergence after the gust onset (25 s)",
             "just over 42 s (17 s after the gust)",
             format!("{t:.2} s"),
-            Some(t > 25.0),
-        );
+            t > 25.0,
+        ));
     }
     out.note(format!(
         "{}: wind force law {drag} (read from the file). Run 0 of FC and HC, seed {}.",
@@ -417,7 +421,7 @@ pub(crate) fn fig_4_5(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         header.push(format!("{}_yaw_deg", c.key));
         header.push(format!("{}_yaw_err_deg", c.key));
     }
-    let base = super::util::longest(&curves).map_or(&[][..], |c| &c.trace[..]);
+    let base = super::traces::longest(&curves).map_or(&[][..], |c| &c.trace[..]);
     let rows: Vec<Vec<f64>> = base
         .iter()
         .enumerate()
@@ -525,12 +529,12 @@ pub(crate) fn fig_4_5(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         } else {
             None
         };
-        out.check(
+        out.check(Check::rule_or_none(
             what,
             "steady-state attitude error proportional to the ramp slope",
             ours,
             agrees,
-        );
+        ));
     }
     out.json(
         &ctx.dir,

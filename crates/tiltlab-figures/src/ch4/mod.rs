@@ -34,11 +34,13 @@
 //!   matches). Quick mode: 6 runs per column (4 for the pair) and 20 s runs.
 //! - Pictures show at most about 1500 points per curve; the CSVs keep every sample. Angles are degrees (ZYX Euler, ψ unwrapped) in every data file.
 
-use crate::registry::FigureSpec;
+use crate::figure::FigureSpec;
 
 mod figures;
+mod runs;
+mod scenarios;
 mod tables;
-pub(crate) mod util;
+mod traces;
 
 /// Registry entries of this module, in thesis order.
 pub fn specs() -> Vec<FigureSpec> {
@@ -86,7 +88,7 @@ mod tests {
     use super::*;
     use crate::ch5::test_support::*;
 
-    fn run(id: &str) -> (tempfile::TempDir, crate::registry::RunRecord) {
+    fn run(id: &str) -> (tempfile::TempDir, crate::figure::FigureRun) {
         run_spec(specs(), id)
     }
 

@@ -8,13 +8,14 @@ use tiltlab_scenario::records::runs_csv;
 use tiltlab_sim::closed_loop::NoiseVariances;
 use tiltlab_sim::montecarlo::{CampaignSummary, Shard, summarize};
 
-use super::util::{
+use super::scenarios::{
     SCENARIO_A, SCENARIO_B, SCENARIO_B_QUADRATIC, SCENARIO_FC_IDEAL, Source, controller_name,
-    drag_description, drag_key, load, sig3,
+    drag_description, drag_key, load,
 };
 use crate::FigureError;
-use crate::plot::{TablePicture, table_picture};
-use crate::registry::{Context, Output, fmt_f64};
+use crate::figure::sig3;
+use crate::figure::{Check, Context, Output, fmt_f64};
+use tiltlab_plot::{TablePicture, table_picture};
 
 /// Table 4.1 as printed: (quantity, unit, printed x, y, z).
 const TABLE_4_1_PRINTED: [(&str, &str, [&str; 3]); 4] = [
@@ -56,12 +57,12 @@ pub(crate) fn table_4_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
             .collect();
         let equal = printed_vals.iter().zip(vals).all(|(a, b)| a == &b);
         all_equal &= equal;
-        out.check(
+        out.check(Check::rule(
             format!("Table 4.1 variances of {name} [{unit}] (x, y, z)"),
             printed.join(", "),
             vals.map(|v| format!("{v:e}")).join(", "),
-            Some(equal),
-        );
+            equal,
+        ));
         // Standard deviations in SI: deg → rad.
         let to_si = if unit.contains("deg") {
             std::f64::consts::PI / 180.0
@@ -463,20 +464,20 @@ pub(crate) fn table_4_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
     let five = [ideal, fc_a, hc_a, fc_b, hc_b];
     let smallest =
         e_p(ideal).is_some_and(|v| five[1..].iter().all(|r| e_p(r).is_none_or(|w| v < w)));
-    out.check(
+    out.check(Check::rule(
         "FC-ideal has the smallest e_p",
         "0.010 m vs 0.042, 0.041, –, 0.064",
         five.iter()
             .map(|r| format!("{} {}", r.name, opt_sig(e_p(r))))
             .collect::<Vec<_>>()
             .join(", "),
-        Some(smallest),
-    );
+        smallest,
+    ));
     let ratio = match (e_p(fc_a), e_p(hc_a)) {
         (Some(a), Some(b)) if b > 0.0 => Some(a / b),
         _ => None,
     };
-    out.check(
+    out.check(Check::rule(
         "FC-A and HC-A e_p within a factor 2",
         "0.042 / 0.041 = 1.02",
         format!(
@@ -485,8 +486,8 @@ pub(crate) fn table_4_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
             opt_sig(e_p(hc_a)),
             opt_sig(ratio)
         ),
-        Some(ratio.is_some_and(|q| (0.5..=2.0).contains(&q))),
-    );
+        ratio.is_some_and(|q| (0.5..=2.0).contains(&q)),
+    ));
     for (scn, fc, hc, thesis) in [
         ("A", fc_a, hc_a, "HC 0.118 vs FC 2.052 (17× below)"),
         ("B", fc_b, hc_b, "FC about an order above HC (HC-B 0.120)"),
@@ -511,15 +512,15 @@ pub(crate) fn table_4_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
             ),
             _ => ("a column has no non-diverged run".into(), false),
         };
-        out.check(
+        out.check(Check::rule(
             format!("HC's u_e at least 10× below FC's in scenario {scn}"),
             thesis,
             ours,
-            Some(ok),
-        );
+            ok,
+        ));
     }
     let fb = &fc_b.summary;
-    out.check(
+    out.check(Check::rule(
         "FC-B diverges in at least one run",
         "FC unstable in B ('–'; diverges after just over 42 s)",
         format!(
@@ -529,11 +530,11 @@ pub(crate) fn table_4_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
             opt_sig(fb.first_divergence_s),
             opt_sig(fb.median_divergence_s)
         ),
-        Some(fb.diverged > 0),
-    );
+        fb.diverged > 0,
+    ));
     let hb = &hc_b.summary;
     let hb_ok = hb.diverged == 0 && hb.e_p_mean_m.is_some_and(|v| (0.032..=0.128).contains(&v));
-    out.check(
+    out.check(Check::rule(
         "HC-B never diverges and its e_p is within a factor 2 of 0.064 m",
         "0 diverged (implied), e_p 0.064 m",
         format!(
@@ -542,9 +543,9 @@ pub(crate) fn table_4_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
             hb.runs,
             opt_sig(hb.e_p_mean_m)
         ),
-        Some(hb_ok),
-    );
-    out.check(
+        hb_ok,
+    ));
+    out.check(Check::qualitative(
         "u_n scale: our u_rms = u_n/√6 vs the thesis's u_n (HC-A)",
         "4012",
         format!(
@@ -552,8 +553,7 @@ pub(crate) fn table_4_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
             opt_sig(hc_a.u_rms()),
             opt_sig(hc_a.summary.u_n_mean)
         ),
-        None,
-    );
+    ));
 
     // Notes and facts.
     let runs_note: Vec<String> = results

@@ -1,18 +1,20 @@
 //! Figs 5.1–5.6: the adaptive controller (5.20) on the Lorenz system (5.34) with one and two
 //! unknown parameters.
 
+use std::sync::Arc;
+
 use serde_json::{Value, json};
 use tiltlab_contraction::ContractionError;
 use tiltlab_contraction::controllers::{ClosedLoopRun, LorenzExperiment};
 use tiltlab_contraction::lorenz::{LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO};
 
-use super::util::{
-    BOUND_FLOOR, Source, StateCurve, at, certificate, curve, experiment, log10_pos, phase_picture,
-    sig3, state_picture, write_certificate, write_learned,
-};
+use super::certificates::{BOUND_FLOOR, certificate, write_certificate, write_learned};
+use super::panels::{StateCurve, at, curve, log10_pos, phase_picture, state_picture};
+use super::sources::{Source, experiment, store_key};
 use crate::FigureError;
-use crate::plot::{LegendPosition, LinePlot, Series};
-use crate::registry::{Context, Output};
+use crate::figure::sig3;
+use crate::figure::{Check, Context, Output};
+use tiltlab_plot::{LegendPosition, LinePlot, Series};
 
 /// Final-error threshold of the σ = 0 checks (the thesis's Fig 5.8 level is 1e-7–1e-10).
 const FINAL_ERROR_MAX: f64 = 1e-7;
@@ -84,30 +86,40 @@ fn theta_stats<const D: usize>(r: &ClosedLoopRun<3, 1, D>) -> Vec<(f64, f64, f64
 /// The run index shown (x₀ = z₀ + (2, 2, 2)).
 const RUN: usize = 0;
 
-fn one_parameter(ctx: &Context<'_>, learned: bool) -> Result<AdaptiveSet<1>, FigureError> {
-    adaptive_set::<1, 7>(
-        ctx,
-        Source::new(ctx, learned)?,
-        "adaptive runs, one parameter",
-        Source::run_adaptive_one,
-        LorenzRegressor::one_parameter(),
-        THETA_TRUE_ONE,
-        "one-parameter",
-        ["Fig 5.1", "Fig 5.2", "Fig 5.3"],
-    )
+/// The one-parameter set (Figs 5.1–5.3), simulated once per run and source: the three figures
+/// share it through the run's store.
+fn one_parameter(ctx: &Context<'_>, learned: bool) -> Result<Arc<AdaptiveSet<1>>, FigureError> {
+    let key = store_key(ctx, "adaptive runs, one parameter", Some(learned));
+    ctx.store.get_or_compute(key, || {
+        adaptive_set::<1, 7>(
+            ctx,
+            Source::new(ctx, learned)?,
+            "adaptive runs, one parameter",
+            Source::run_adaptive_one,
+            LorenzRegressor::one_parameter(),
+            THETA_TRUE_ONE,
+            "one-parameter",
+            ["Fig 5.1", "Fig 5.2", "Fig 5.3"],
+        )
+    })
 }
 
-fn two_parameters(ctx: &Context<'_>, learned: bool) -> Result<AdaptiveSet<2>, FigureError> {
-    adaptive_set::<2, 8>(
-        ctx,
-        Source::new(ctx, learned)?,
-        "adaptive runs, two parameters",
-        Source::run_adaptive_two,
-        LorenzRegressor::two_parameters(),
-        THETA_TRUE_TWO,
-        "two-parameter",
-        ["Fig 5.4", "Fig 5.5", "Fig 5.6"],
-    )
+/// The two-parameter set (Figs 5.4–5.6), simulated once per run and source (shared as
+/// [`one_parameter`]).
+fn two_parameters(ctx: &Context<'_>, learned: bool) -> Result<Arc<AdaptiveSet<2>>, FigureError> {
+    let key = store_key(ctx, "adaptive runs, two parameters", Some(learned));
+    ctx.store.get_or_compute(key, || {
+        adaptive_set::<2, 8>(
+            ctx,
+            Source::new(ctx, learned)?,
+            "adaptive runs, two parameters",
+            Source::run_adaptive_two,
+            LorenzRegressor::two_parameters(),
+            THETA_TRUE_TWO,
+            "two-parameter",
+            ["Fig 5.4", "Fig 5.5", "Fig 5.6"],
+        )
+    })
 }
 
 /// The [`VARIANTS`] runs of `run_adaptive` (run [`RUN`]) and the same loop with adaptation off,
@@ -316,17 +328,12 @@ impl<const D: usize> AdaptiveSet<D> {
         // Tracking over the second half of the run.
         let half = t.len() / 2;
         let late = main.error_norm[half..].iter().copied().fold(0.0, f64::max);
-        out.check(
-            "the controlled trajectory tracks the reference (σ = 0): max ‖x − z‖ over the second half",
-            "\"successful tracking of the reference trajectory\"",
-            sig3(late),
-            Some(late <= FINAL_ERROR_MAX),
-        );
+        out.check(Check::rule("the controlled trajectory tracks the reference (σ = 0): max ‖x − z‖ over the second half", "\"successful tracking of the reference trajectory\"", sig3(late), late <= FINAL_ERROR_MAX));
         let late_p = self.runs[1].error_norm[half..]
             .iter()
             .copied()
             .fold(0.0, f64::max);
-        out.check(
+        out.check(Check::rule(
             "tracking with σ = +0.01: max ‖x − z‖ over the second half ≤ 1e-7",
             "\"successful tracking\" (σ = −0.01 printed)",
             format!(
@@ -339,8 +346,8 @@ impl<const D: usize> AdaptiveSet<D> {
                         .fold(0.0, f64::max)
                 )
             ),
-            Some(late_p <= FINAL_ERROR_MAX),
-        );
+            late_p <= FINAL_ERROR_MAX,
+        ));
         self.notes(out);
         out.note(
             "plot.svg: x₁, x₂, x₃ of the plant (σ = 0) against the reference, whole run (top) and \
@@ -431,7 +438,7 @@ impl<const D: usize> AdaptiveSet<D> {
             bound_pts,
         ));
         let fig = self.source.figure(self.figs[1]);
-        out.picture(crate::plot::line_plot(
+        out.picture(tiltlab_plot::line_plot(
             &ctx.dir.join("plot"),
             &LinePlot {
                 title: format!("{fig} – {} adaptive control: tracking error", self.name),
@@ -447,13 +454,13 @@ impl<const D: usize> AdaptiveSet<D> {
         ))?;
 
         // Checks.
-        out.check(
+        out.check(Check::rule(
             "final ‖x − z‖ with σ = 0 ≤ 1e-7",
             "exponential convergence down to a minimum residual error (1e-7–1e-10 in §5.4.5)",
             sig3(main.final_error),
-            Some(main.final_error <= FINAL_ERROR_MAX),
-        );
-        out.check(
+            main.final_error <= FINAL_ERROR_MAX,
+        ));
+        out.check(Check::rule(
             "final ‖x − z‖ with σ = +0.01 (SPEC-NOTES sign) ≤ 1e-7",
             "exponential convergence (σ = −0.01 printed)",
             format!(
@@ -461,10 +468,10 @@ impl<const D: usize> AdaptiveSet<D> {
                 sig3(self.runs[1].final_error),
                 sig3(self.runs[2].final_error)
             ),
-            Some(self.runs[1].final_error <= FINAL_ERROR_MAX),
-        );
+            self.runs[1].final_error <= FINAL_ERROR_MAX,
+        ));
         let rate = main.error_decay_rate;
-        out.check(
+        out.check(Check::rule(
             "fitted decay rate of ‖x − z‖ (σ = 0) ≥ the certified λ",
             "exponential convergence (no rate printed)",
             format!(
@@ -474,17 +481,17 @@ impl<const D: usize> AdaptiveSet<D> {
                 main.decay_fit.map_or("–".into(), |f| sig3(f.t_end)),
                 ex.lambda
             ),
-            Some(rate.is_some_and(|r| r >= ex.lambda)),
-        );
+            rate.is_some_and(|r| r >= ex.lambda),
+        ));
         let ratio = main.exponential_bound_ratio(ex.lambda, c, BOUND_FLOOR);
-        out.check(
+        out.check(Check::rule(
             "‖e(t)‖ ≤ √(p̄/p̲) e^(−λt) ‖e(0)‖ (σ = 0; max ratio, where the bound ≥ 1e-13)",
             "(5.33): ‖x̃‖² ≤ e^(−λt) (p̄/p̲) ‖x̃(0)‖²",
             format!("max ratio {}", sig3(ratio)),
-            Some(ratio <= 1.0),
-        );
+            ratio <= 1.0,
+        ));
         let improvement = self.baseline.final_error / main.final_error.max(f64::MIN_POSITIVE);
-        out.check(
+        out.check(Check::rule(
             "adaptive (σ = 0) vs no adaptation: final-error ratio ≥ 100",
             "orders of magnitude smaller than the non-adaptive baseline",
             format!(
@@ -495,8 +502,8 @@ impl<const D: usize> AdaptiveSet<D> {
                 sig3(improvement),
                 sig3(self.baseline.final_error / self.runs[1].final_error)
             ),
-            Some(improvement >= 100.0),
-        );
+            improvement >= 100.0,
+        ));
         self.notes(out);
         out.note(format!(
             "The certified bound uses λ = {} and √(p̄/p̲) = {} of the {} (certificate \
@@ -602,7 +609,7 @@ impl<const D: usize> AdaptiveSet<D> {
             let v: Vec<String> = r.theta_hat.iter().map(|x| sig3(*x)).collect();
             format!("({})", v.join(", "))
         };
-        out.check(
+        out.check(Check::rule(
             "θ̂(T) = ϑ with σ = 0 (max |θ̂ − ϑ| ≤ 1e-6)",
             "the estimate converges to its true value",
             format!(
@@ -611,8 +618,8 @@ impl<const D: usize> AdaptiveSet<D> {
                 theta,
                 sig3(main.theta_error())
             ),
-            Some(main.theta_error() <= THETA_TOL),
-        );
+            main.theta_error() <= THETA_TOL,
+        ));
         for (k, what, sign, thesis) in [
             (
                 1,
@@ -637,18 +644,13 @@ impl<const D: usize> AdaptiveSet<D> {
                 .iter()
                 .map(|(mean, lo, hi)| format!("{} in [{}, {}]", sig3(*mean), sig3(*lo), sig3(*hi)))
                 .collect();
-            out.check(
-                format!(
+            out.check(Check::rule(format!(
                     "θ̂ → ϑ with {what}: second-half mean of θ̂ within 1e-2 of ϑ"
-                ),
-                thesis,
-                format!(
+                ), thesis, format!(
                     "second-half mean (range) {}; θ̂(T) = {}: does not converge, oscillates {sign} ϑ",
                     desc.join("; "),
                     fmt(&self.runs[k])
-                ),
-                Some(bias <= 1e-2),
-            );
+                ), bias <= 1e-2));
         }
         self.notes(out);
         Ok(())

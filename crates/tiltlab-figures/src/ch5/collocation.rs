@@ -8,13 +8,13 @@ use tiltlab_contraction::collocation::{
     CollocatedMetric, RefinementStep, fig_b1_setup, metric_ellipse, refine,
 };
 
-use super::util::sig3;
 use crate::FigureError;
-use crate::plot::ellipses::{
+use crate::figure::sig3;
+use crate::figure::{Check, Context, Output, fmt_f64};
+use tiltlab_plot::ellipses::{
     DotLayer, DotStyle, EllipseGlyph, EllipsePanel, LegendItem, ellipse_panels,
 };
-use crate::plot::{LegendPosition, LinePlot, Series};
-use crate::registry::{Context, Output, fmt_f64};
+use tiltlab_plot::{LegendPosition, LinePlot, Series};
 
 /// Growth steps in quick mode (the full run uses the setup's 8).
 const QUICK_STEPS: usize = 2;
@@ -338,7 +338,7 @@ pub(crate) fn fig_b_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
             })
             .collect()
     };
-    out.picture(crate::plot::line_plot(
+    out.picture(tiltlab_plot::line_plot(
         &ctx.dir.join("margins"),
         &LinePlot {
             title: "Fig B.1 (supplement) – certificate margins and residual per refinement step"
@@ -349,19 +349,19 @@ pub(crate) fn fig_b_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
                 Series {
                     label: "min over Y of λ_min(S) (> 0: positive definite)".into(),
                     points: pts(1),
-                    style: crate::plot::SeriesStyle::LineAndMarkers,
+                    style: tiltlab_plot::SeriesStyle::LineAndMarkers,
                     color: Some(0),
                 },
                 Series {
                     label: "−max over Y of λ_max(L_ρ(S)) (> 0: contracting)".into(),
                     points: pts(2),
-                    style: crate::plot::SeriesStyle::LineAndMarkers,
+                    style: tiltlab_plot::SeriesStyle::LineAndMarkers,
                     color: Some(2),
                 },
                 Series {
                     label: "max over Y of ‖L_ρ(S) + ρ²C‖ (residual)".into(),
                     points: pts(3),
-                    style: crate::plot::SeriesStyle::LineAndMarkers,
+                    style: tiltlab_plot::SeriesStyle::LineAndMarkers,
                     color: Some(3),
                 },
                 Series::reference(
@@ -377,19 +377,14 @@ pub(crate) fn fig_b_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
 
     // Checks.
     let (r0, rl) = (&first.report, &last.report);
-    out.check(
-        "final refinement step certified: min λ_min S > 0 and −max λ_max L_ρ(S) > 0 on the 41 × 41 samples",
-        "converges toward an accurate contraction metric (no numbers printed)",
-        format!(
+    out.check(Check::rule("final refinement step certified: min λ_min S > 0 and −max λ_max L_ρ(S) > 0 on the 41 × 41 samples", "converges toward an accurate contraction metric (no numbers printed)", format!(
             "step {}: N = {}, pd margin {}, contraction margin {}",
             steps.len() - 1,
             last.nodes.len(),
             sig3(rl.pd_margin),
             sig3(rl.contraction_margin)
-        ),
-        Some(rl.pd_margin > 0.0 && rl.contraction_margin > 0.0),
-    );
-    out.check(
+        ), rl.pd_margin > 0.0 && rl.contraction_margin > 0.0));
+    out.check(Check::qualitative(
         "the sparse start (5 × 5) is not yet a certified metric",
         "begins with a sparse regular grid (certificate status not stated)",
         format!(
@@ -399,10 +394,9 @@ pub(crate) fn fig_b_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
             non_pd[0],
             setup.frame_points.len()
         ),
-        None,
-    );
+    ));
     let monotone = table.windows(2).all(|w| w[1].3 <= w[0].3);
-    out.check(
+    out.check(Check::rule(
         "max residual ‖L_ρ(S) + ρ²C‖_F decreases from the first to the last step",
         "the quality of the metric approximation improves",
         format!(
@@ -415,16 +409,11 @@ pub(crate) fn fig_b_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
                 "not monotone step by step"
             }
         ),
-        Some(rl.max_residual < r0.max_residual),
-    );
+        rl.max_residual < r0.max_residual,
+    ));
     if steps.len() >= 3 {
         let (c1, cl) = (frame_change[1], frame_change[steps.len() - 1]);
-        out.check(
-            "the ellipse field settles: max_frame ‖S_k − S_(k−1)‖_F at the last step below the first step's",
-            "ellipse fields become increasingly regular and smooth",
-            format!("{} → {}", sig3(c1), sig3(cl)),
-            Some(cl < c1),
-        );
+        out.check(Check::rule("the ellipse field settles: max_frame ‖S_k − S_(k−1)‖_F at the last step below the first step's", "ellipse fields become increasingly regular and smooth", format!("{} → {}", sig3(c1), sig3(cl)), cl < c1));
     }
     out.note(
         "System, domain, grids, ρ and C of Fig B.1 are not given in the thesis (notes A7); ours \

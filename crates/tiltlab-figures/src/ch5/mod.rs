@@ -51,12 +51,14 @@
 //! - Pictures show at most about 1000 points per curve; the CSVs keep every sample. Lorenz
 //!   states and time are the model's dimensionless units (time labelled in s as in the thesis).
 
-use crate::registry::FigureSpec;
+use crate::figure::FigureSpec;
 
 mod adaptive;
+mod certificates;
 mod collocation;
 mod output;
-mod util;
+mod panels;
+mod sources;
 
 /// Registry entries of this module, in thesis order.
 pub fn specs() -> Vec<FigureSpec> {
@@ -214,19 +216,24 @@ pub fn specs() -> Vec<FigureSpec> {
 /// Test helpers shared by the chapter 4 and chapter 5 generator tests (quick mode).
 #[cfg(test)]
 pub(crate) mod test_support {
-    use crate::registry::{Check, FigureSpec, Output, RunRecord, run_one};
+    use crate::figure::{Check, FigureRun, FigureSpec, Output, Store, run_one_with};
     use std::path::Path;
+    use std::sync::LazyLock;
+
+    /// One store for the tests of this process, as `reproduce-figures` has one per run (the
+    /// quick learned networks are trained once, not per test).
+    static STORE: LazyLock<Store> = LazyLock::new(Store::new);
 
     /// Runs the spec `id` of `specs` in quick mode into a fresh temporary folder.
-    pub(crate) fn run_spec(specs: Vec<FigureSpec>, id: &str) -> (tempfile::TempDir, RunRecord) {
+    pub(crate) fn run_spec(specs: Vec<FigureSpec>, id: &str) -> (tempfile::TempDir, FigureRun) {
         let dir = tempfile::tempdir().expect("tempdir");
         let spec = specs.into_iter().find(|s| s.id == id).expect("spec exists");
-        let rec = run_one(&spec, dir.path(), true, &|_| {});
+        let rec = run_one_with(&spec, dir.path(), true, false, &STORE, &|_| {});
         (dir, rec)
     }
 
     /// The run's output, after checking it wrote non-empty files, notes and checks.
-    pub(crate) fn check_files(rec: &RunRecord) -> &Output {
+    pub(crate) fn check_files(rec: &FigureRun) -> &Output {
         let out = match &rec.result {
             Ok(o) => o,
             Err(e) => panic!("{} failed: {e}", rec.id),
@@ -289,7 +296,7 @@ mod tests {
     use super::test_support::*;
     use super::*;
 
-    fn run(id: &str) -> (tempfile::TempDir, crate::registry::RunRecord) {
+    fn run(id: &str) -> (tempfile::TempDir, crate::figure::FigureRun) {
         run_spec(specs(), id)
     }
 

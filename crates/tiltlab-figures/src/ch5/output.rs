@@ -1,16 +1,20 @@
 //! Figs 5.7–5.10: the output-feedback controller (5.37) on the Lorenz system from ten initial
 //! conditions, noise-free and with measurement and input noise.
 
+use std::sync::Arc;
+
 use serde_json::{Value, json};
 use tiltlab_contraction::controllers::{ClosedLoopRun, LorenzExperiment};
 
-use super::util::{
-    BOUND_FLOOR, Source, StateCurve, at, certificate, curve, log10_pos, phase_picture, segments,
-    sig3, state_picture, y_range_from,
+use super::certificates::{BOUND_FLOOR, certificate};
+use super::panels::{
+    StateCurve, at, curve, log10_pos, phase_picture, segments, state_picture, y_range_from,
 };
+use super::sources::{Source, store_key};
 use crate::FigureError;
-use crate::plot::{LegendPosition, LinePlot, Series};
-use crate::registry::{Context, Output};
+use crate::figure::sig3;
+use crate::figure::{Check, Context, Output};
+use tiltlab_plot::{LegendPosition, LinePlot, Series};
 
 /// Final-error threshold of the noise-free checks (the thesis's level is 1e-7–1e-10).
 const FINAL_ERROR_MAX: f64 = 1e-7;
@@ -33,7 +37,21 @@ struct OutputSet {
     noisy: bool,
 }
 
-fn runs(ctx: &Context<'_>, noisy: bool, learned: bool) -> Result<OutputSet, FigureError> {
+/// The ten output-feedback runs (noise-free: Figs 5.7–5.8; noisy: Figs 5.9–5.10), simulated
+/// once per run, scenario and source: the figures of a scenario share them through the store.
+fn runs(ctx: &Context<'_>, noisy: bool, learned: bool) -> Result<Arc<OutputSet>, FigureError> {
+    let what = if noisy {
+        "output-feedback runs, noisy"
+    } else {
+        "output-feedback runs, noise-free"
+    };
+    ctx.store
+        .get_or_compute(store_key(ctx, what, Some(learned)), || {
+            simulate(ctx, noisy, learned)
+        })
+}
+
+fn simulate(ctx: &Context<'_>, noisy: bool, learned: bool) -> Result<OutputSet, FigureError> {
     let source = Source::new(ctx, learned)?;
     let ex = source.experiment(ctx);
     (ctx.progress)(if noisy {
@@ -245,20 +263,15 @@ impl OutputSet {
                 .iter()
                 .filter_map(|r| r.error_norm.first().copied())
                 .fold(f64::INFINITY, f64::min);
-            out.check(
-                "synchronisation with noise: max ‖x − z‖ over the second half (all runs) below the smallest ‖e(0)‖",
-                "trajectories stay in a neighbourhood of the reference",
-                format!("{} vs ‖e(0)‖ ≥ {}", sig3(worst), sig3(e0_min)),
-                Some(worst < e0_min),
-            );
+            out.check(Check::rule("synchronisation with noise: max ‖x − z‖ over the second half (all runs) below the smallest ‖e(0)‖", "trajectories stay in a neighbourhood of the reference", format!("{} vs ‖e(0)‖ ≥ {}", sig3(worst), sig3(e0_min)), worst < e0_min));
         } else {
             let worst = self.runs.iter().map(|r| r.final_error).fold(0.0, f64::max);
-            out.check(
+            out.check(Check::rule(
                 "every run converges to the reference: max final ‖x − z‖ ≤ 1e-7",
                 "convergence of multiple trajectories to the reference",
                 sig3(worst),
-                Some(worst <= FINAL_ERROR_MAX),
-            );
+                worst <= FINAL_ERROR_MAX,
+            ));
         }
         self.notes(out);
         out.note(format!(
@@ -443,7 +456,7 @@ impl OutputSet {
                 e_max = e_max.max(max);
                 u_rms = u_rms.min(stats(&u, half).1);
             }
-            out.check(
+            out.check(Check::rule(
                 "bounded error with noise: max over runs of RMS / max ‖x − z‖ on the second half",
                 "the error remains bounded (no number printed)",
                 format!(
@@ -452,18 +465,13 @@ impl OutputSet {
                     sig3(e_max),
                     ex.sigma_y
                 ),
-                Some(e_max < 1.0),
-            );
-            out.check(
-                "the input keeps acting: min over runs of RMS u on the second half ≥ 1",
-                "keeps acting for the whole duration (text); \"convergence to a neighbourhood of zero\" (caption)",
-                format!(
+                e_max < 1.0,
+            ));
+            out.check(Check::rule("the input keeps acting: min over runs of RMS u on the second half ≥ 1", "keeps acting for the whole duration (text); \"convergence to a neighbourhood of zero\" (caption)", format!(
                     "{} (κσ_y = {}: the fed-back noise dominates)",
                     sig3(u_rms),
                     sig3(ex.kappa * ex.sigma_y)
-                ),
-                Some(u_rms >= 1.0),
-            );
+                ), u_rms >= 1.0));
             out.note(
                 "Caption vs text: the Fig 5.10 caption says the input converges to a \
                  neighbourhood of zero, the text says it keeps acting for the whole run; both \
@@ -477,12 +485,12 @@ impl OutputSet {
                 .iter()
                 .map(|r| r.final_error)
                 .fold(f64::INFINITY, f64::min);
-            out.check(
+            out.check(Check::rule(
                 "final ‖x − z‖ of every run ≤ 1e-7",
                 "10^-7 – 10^-10 (\"numerical precision limitations\")",
                 format!("{} – {}", sig3(best), sig3(worst)),
-                Some(worst <= FINAL_ERROR_MAX),
-            );
+                worst <= FINAL_ERROR_MAX,
+            ));
             let rates: Vec<f64> = self
                 .runs
                 .iter()
@@ -490,7 +498,7 @@ impl OutputSet {
                 .collect();
             let rmin = rates.iter().copied().fold(f64::INFINITY, f64::min);
             let rmax = rates.iter().copied().fold(0.0, f64::max);
-            out.check(
+            out.check(Check::rule(
                 "fitted decay rates ≥ the certified λ",
                 "exponential error decay (no rate printed)",
                 format!(
@@ -499,19 +507,19 @@ impl OutputSet {
                     sig3(rmax),
                     sig3(ex.lambda)
                 ),
-                Some(rates.iter().all(|r| *r >= ex.lambda)),
-            );
+                rates.iter().all(|r| *r >= ex.lambda),
+            ));
             let ratio = self
                 .runs
                 .iter()
                 .map(|r| r.exponential_bound_ratio(ex.lambda, c, BOUND_FLOOR))
                 .fold(0.0, f64::max);
-            out.check(
+            out.check(Check::rule(
                 "‖e(t)‖ ≤ √(p̄/p̲) e^(−λt) ‖e(0)‖ for every run (max ratio where the bound ≥ 1e-13)",
                 "(5.40): ‖x̃(t)‖ ≤ √(p̄/p̲) e^(−λt/2) ‖x̃(0)‖",
                 format!("max ratio {}", sig3(ratio)),
-                Some(ratio <= 1.0),
-            );
+                ratio <= 1.0,
+            ));
             let peak = self
                 .runs
                 .iter()
@@ -520,23 +528,23 @@ impl OutputSet {
                     r.error_norm.iter().copied().fold(0.0, f64::max) / e0
                 })
                 .fold(0.0, f64::max);
-            out.check(
+            out.check(Check::rule(
                 "initial overshoot max ‖e‖/‖e(0)‖ within √(p̄/p̲)",
                 "\"after an initial, expected overshoot\"",
                 format!("{} ≤ {}", sig3(peak), sig3(c)),
-                Some(peak <= c),
-            );
+                peak <= c,
+            ));
             let u_end = self
                 .runs
                 .iter()
                 .map(|r| r.u.last().map_or(f64::NAN, |u| u[0].abs()))
                 .fold(0.0, f64::max);
-            out.check(
+            out.check(Check::rule(
                 "the feedback input ceases: max |u(T)| ≤ 1e-6",
                 "the input converges to a neighbourhood of zero",
                 sig3(u_end),
-                Some(u_end <= 1e-6),
-            );
+                u_end <= 1e-6,
+            ));
             out.note(
                 "Our errors reach the double-precision floor (≈ 1e-16) rather than the thesis's \
                  1e-7–1e-10, with the analytic potential and with the learned networks alike: \
@@ -580,12 +588,12 @@ pub(crate) fn fig_5_7(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     let cert = certificate(&set.ex, true)?;
     for prefix in ["output integrability", "Thm 5.4.2 corrected", "Ass. 5.2.1"] {
         if let Some(k) = cert.report.get(prefix) {
-            out.check(
+            out.check(Check::rule(
                 format!("{} on an 11³ grid of the box", k.name),
                 "Ass. 5.2.1, 5.2.2, 5.4.1 (assumed; the learned networks' residuals not given)",
                 format!("margin {}", sig3(k.margin)),
-                Some(k.holds),
-            );
+                k.holds,
+            ));
         }
     }
     out.note("The full certificate (31³ grid) is fig-5-1/certificate.json.");
