@@ -287,8 +287,10 @@ mod tests {
 
     #[test]
     fn golden_section_reaches_tolerance() {
+        // Near a smooth maximum f is flat to round-off within ~√ε of it: the bracket still
+        // shrinks to `tol`, the maximiser is found to ~1e-8.
         let (x, v) = golden_max(|x| -(x - 0.3).powi(2) + 2.0, -1.0, 2.0, 1e-10);
-        assert!((x - 0.3).abs() <= 1e-9, "{x}");
+        assert!((x - 0.3).abs() <= 1e-7, "{x}");
         assert!((v - 2.0).abs() <= 1e-15);
         // A coarse tolerance stops early, within it.
         let (x, _) = golden_max(|x| -(x - 0.3).powi(2), -1.0, 2.0, 1e-2);
@@ -366,8 +368,10 @@ mod tests {
         assert_eq!(r.len(), 1);
         assert!((r[0].alpha_deg - 42.5).abs() < 1e-6 && (r[0].beta_deg - 12.0).abs() < 1e-6);
         assert!((r[0].value - 5.0).abs() < 1e-12);
-        // β bounds hold: the maximum at β = 12° is outside [−30°, 5°].
-        let r = refine_peaks(vec![peak], (-30.0, 5.0), 1.0, 1e-9, f);
+        // β bounds hold: from a grid peak at β = 0°, the maximum at β = 12° is outside
+        // [−30°, 5°], so the refinement stops on the bound.
+        let inside = Peak { beta: 0.0, ..peak };
+        let r = refine_peaks(vec![inside], (-30.0, 5.0), 1.0, 1e-9, f);
         assert!(
             r[0].beta_deg <= 5.0 && (r[0].beta_deg - 5.0).abs() < 1e-5,
             "{r:?}"
