@@ -31,6 +31,7 @@ pub mod metrics;
 pub mod polytope;
 pub mod quadrature;
 mod quickhull;
+pub mod search;
 pub mod slice;
 pub mod sphere;
 pub mod sweep;
