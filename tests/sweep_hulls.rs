@@ -10,7 +10,7 @@
 //!   H is nearly singular).
 //!
 //! parry alone silently returns wrong hulls on some of these structured point sets
-//! (`shared/DEPENDENCIES.md`); the number of cells where a fallback was needed is printed (run
+//! (`docs/dependencies.md`); the number of cells where a fallback was needed is printed (run
 //! with `--nocapture`) to show the validation at work.
 
 use tiltlab_model::presets;

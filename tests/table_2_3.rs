@@ -1,7 +1,7 @@
 //! Table 2.3 reproduced: every cell at the printed digits, by the general polytope route
 //! (box-slice vertex enumeration, exact clipping), not the closed forms.
 //!
-//! SPEC-NOTES: V_FB, A_FBh, r_o and r_i reproduce with g = 9.81 m/s²; the printed V_FBh row
+//! docs/decisions.md: V_FB, A_FBh, r_o and r_i reproduce with g = 9.81 m/s²; the printed V_FBh row
 //! matches standard gravity g₀ = 9.80665 m/s² instead.
 
 use tiltlab_model::presets;
@@ -57,7 +57,7 @@ fn table_2_3_all_25_cells_at_printed_digits() {
 
 #[test]
 fn v_fbh_row_needs_standard_gravity() {
-    // With g = 9.81 the V_FBh row misses the printed digits by 12–18 N³ (SPEC-NOTES).
+    // With g = 9.81 the V_FBh row misses the printed digits by 12–18 N³ (docs/decisions.md).
     for (j, alpha) in ALPHAS.iter().enumerate() {
         let v = metrics(*alpha, presets::G_THESIS, Method::Exact)[4];
         assert!((v - PRINTED[4][j]).abs() > 5.0, "α = {alpha}: {v}");

@@ -27,7 +27,7 @@ use faer::{Accum, MatMut, MatRef, Par};
 use crate::CollocationError;
 
 /// Dimension from which faer's rayon parallelism pays off (below it, `Par::Seq`; see
-/// DEPENDENCIES.md's pitfall on small matrices).
+/// docs/dependencies.md's pitfall on small matrices).
 const PAR_THRESHOLD: usize = 384;
 
 pub(crate) fn par_for(dim: usize, parallel: bool) -> Par {

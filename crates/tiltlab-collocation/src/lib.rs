@@ -1,7 +1,7 @@
 //! # tiltlab-collocation
 //!
 //! Meshless Wendland-RBF collocation of discrete-time contraction metrics (thesis App. B,
-//! `contraction-notes.md` A1–A7). Independent of the continuous-time tools of
+//! `docs/decisions.md` A1–A7). Independent of the continuous-time tools of
 //! `tiltlab-contraction` (Ch. 5): it shares no types with them, and is the workspace's only
 //! user of faer (the dense Cholesky factor of the Gram system).
 //!

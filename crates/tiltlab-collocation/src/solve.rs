@@ -6,7 +6,7 @@
 //!
 //! and we solve L_ρ(M) = −ρ² C with C = Cᵀ ≻ 0 constant and ρ ∈ (0, 1]. The thesis prints
 //! F(M) = JᵀM(f)J − ρ²M − ρ²C (B.2), whose zero set is L_ρ(M) = +ρ²C ≻ 0 — the opposite of
-//! (B.1); the sign of the C-term is a slip (SPEC-NOTES). The exact solution is
+//! (B.1); the sign of the C-term is a slip (docs/decisions.md). The exact solution is
 //! M*(x) = Σ_{k≥0} ρ^{−2k} (Df^k(x))ᵀ C Df^k(x) ⪰ C.
 //!
 //! **Functionals.** With the basis E^{ab} = (e_a e_bᵀ + e_b e_aᵀ)/2 of Sym(n), a ≤ b, ordered
@@ -144,7 +144,7 @@ pub struct CollocationSettings {
     /// below). Below it the factorisation reports [`CollocationError::Singular`].
     pub pivot_rel_tol: f64,
     /// Let faer and the assembly use the rayon pool for large systems (faer runs sequentially
-    /// below 384 unknowns regardless, see DEPENDENCIES.md).
+    /// below 384 unknowns regardless, see docs/dependencies.md).
     pub parallel: bool,
 }
 

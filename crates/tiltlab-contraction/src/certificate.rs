@@ -4,7 +4,7 @@
 //! Every [`ConditionCheck`] has a signed `margin` (positive means the condition holds there, with that
 //! much slack), the sample `at` = (x₁, …, xₙ, t) where the worst margin occurs, and `holds` =
 //! `margin ≥ 0`. NaN margins count as the worst and fail. This is a pointwise check on the
-//! samples, not a proof over the region between them (as in `contraction-notes.md` A5).
+//! samples, not a proof over the region between them (as in `docs/decisions.md` A5).
 //!
 //! | function | condition | margin (min over samples) |
 //! |---|---|---|

@@ -3,7 +3,7 @@
 //! # Control laws
 //!
 //! - [`SynchronisationController`], (5.13): u(x, z, t) = −κ [u_f(x, t) − u_f(z, t)];
-//! - [`AdaptiveController`], (5.20) with the SPEC-NOTES reading of (5.20b):
+//! - [`AdaptiveController`], (5.20) with the reading of docs/decisions.md of (5.20b):
 //!
 //!   ```text
 //!   u = −κ [u_f(x, t) − u_f(z, t)] + φ(x)ᵀ θ̂                                   (5.20a)

@@ -1,6 +1,6 @@
 //! # tiltlab-contraction
 //!
-//! Contraction theory of thesis Ch. 5 (see `contraction-notes.md`):
+//! Contraction theory of thesis Ch. 5 (see `docs/decisions.md`, Chapter 5 and Appendix B):
 //!
 //! - [`system`] — control-affine systems ẋ = f(x, t) + g(x, t) u, y = h(x), with Jacobians;
 //! - [`metric`] — contraction metrics M(x) behind one interface;

@@ -348,3 +348,36 @@ impl<const P: usize, const M: usize, T: OutputPotential<P, M> + ?Sized> OutputPo
         (**self).gradient(y, t)
     }
 }
+
+/// Eigen-decomposition of the symmetric part of `a` by cyclic Jacobi rotations (at most 60
+/// sweeps, the rotation of [`symmetric_eigenvalues`] with the rotations
+/// accumulated): eigenvalues ascending and the matching orthonormal eigenvectors as columns.
+pub(crate) fn sym_eig<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+) -> (SVector<f64, N>, SMatrix<f64, N, N>) {
+    let mut v = SMatrix::<f64, N, N>::identity();
+    let m = jacobi_diagonalise(a, Some(&mut v));
+    let mut order: [usize; N] = std::array::from_fn(|i| i);
+    order.sort_by(|&i, &j| m[(i, i)].total_cmp(&m[(j, j)]));
+    let values = SVector::<f64, N>::from_fn(|i, _| m[(order[i], order[i])]);
+    let vectors = SMatrix::<f64, N, N>::from_fn(|r, c| v[(r, order[c])]);
+    (values, vectors)
+}
+
+#[cfg(test)]
+mod sym_eig_tests {
+    use super::*;
+    use nalgebra::Matrix3;
+
+    #[test]
+    fn sym_eig_matches_reconstruction() {
+        let a = Matrix3::new(4.0, 1.0, -2.0, 1.0, 3.0, 0.5, -2.0, 0.5, -1.0);
+        let (w, v) = sym_eig(&a);
+        let rec = v * Matrix3::from_diagonal(&w) * v.transpose();
+        assert!((rec - a).amax() < 1e-12);
+        assert!((v.transpose() * v - Matrix3::identity()).amax() < 1e-12);
+        assert!(w[0] <= w[1] && w[1] <= w[2]);
+        let ev = symmetric_eigenvalues(&a);
+        assert!((ev - w).amax() < 1e-12);
+    }
+}

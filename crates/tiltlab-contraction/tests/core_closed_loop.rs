@@ -103,7 +103,7 @@ fn adaptive_two_parameter_estimates_converge_to_the_true_values() {
 
 #[test]
 fn sigma_modification_leaves_a_bounded_residual_and_a_biased_estimate() {
-    // σ = +0.01 (SPEC-NOTES): the leakage pulls θ̂ towards 0, balanced by an adaptation
+    // σ = +0.01 (docs/decisions.md): the leakage pulls θ̂ towards 0, balanced by an adaptation
     // signal φ gᵀP e ≈ φ φᵀ θ̃/κ, so θ̃ ≈ −σ κ θ̂/⟨φ²⟩ does not vanish and neither does e.
     let ex = LorenzExperiment::thesis_choice();
     let one = ex.run_adaptive_one(0, ex.sigma_mod).expect("run");

@@ -1,8 +1,10 @@
 //! # tiltlab-control
 //!
-//! Linear-quadratic building blocks for the flatness-based controller of thesis Ch. 4: an
-//! in-house solver of the continuous-time algebraic Riccati equation (CARE) and the LQR gain
-//! built on it (see `DEPENDENCIES.md`, "Riccati (for the FC's LQR): in-house").
+//! The Chapter 4 controllers of the thesis and what they are built from: reference trajectories,
+//! the differential-flatness map, the flatness-based (FC) and hierarchical (HC) controllers, the
+//! one list of controllers a scenario can choose from ([`choice`]), and an in-house solver of the
+//! continuous-time algebraic Riccati equation (CARE) with the LQR gain built on it (see
+//! `docs/dependencies.md`, "Riccati (for the FC's LQR): in-house").
 //!
 //! For a plant ẋ = A x + B u with cost ∫ (xᵀQx + uᵀRu) dt, the optimal state feedback is
 //! u = −K x with

@@ -310,7 +310,7 @@ pub fn quat_derivative(
 }
 
 /// The wrench the rotors apply to a body clamped at rest (thesis §3.3.1's Gazebo experiment,
-/// SPEC-NOTES "validation by simulation"): evaluate the free dynamics (1.17) at rest with
+/// docs/decisions.md, "Validation by simulation"): evaluate the free dynamics (1.17) at rest with
 /// identity attitude and read back `f = m (v̇ + g e₃)` and `τ = J ω̇` (body frame).
 ///
 /// # Errors

@@ -4,12 +4,12 @@
 //! | [`Preset`] | name | source | n | α, β | ū (Hz²) |
 //! |---|---|---|---|---|---|
 //! | [`Preset::Table21`] ([`table_2_1`], [`hexarotor_table_2_1_params`]) | `table-2-1` | Table 2.1 (β = 0 in Ch. 2, given in Ch. 3) | 6 | given | 108² |
-//! | [`Preset::Ch4`] ([`ch4_platform`]) | `ch4` | §4.5 + SPEC-NOTES | 6 | 25°, 10° | 83.5² |
+//! | [`Preset::Ch4`] ([`ch4_platform`]) | `ch4` | §4.5 + docs/decisions.md | 6 | 25°, 10° | 83.5² |
 //! | [`Preset::Octarotor`] ([`octarotor`]) | `octarotor` | App. A | 8 | given | 108² |
 //!
 //! Table 2.1: m = 3.5 kg, ℓ = 0.385 m, c_f = 1.5e−3 N/Hz², c_τ = 4.59e−5 N·m/Hz², ū = 108² Hz².
 //! The thesis gives no inertia; every preset carries the documented choice
-//! J = diag(0.11, 0.11, 0.20) kg·m² (SPEC-NOTES, Ch. 4) so that dynamics can run.
+//! J = diag(0.11, 0.11, 0.20) kg·m² (docs/decisions.md, "The Chapter 4 platform") so that dynamics can run.
 //! The App. A octarotor uses Table 2.1's rotor, arm and mass: App. A does not list its
 //! parameters (an assumption, stated in the issue note; it changes the scale
 //! of Fig A.1, not its peaks).
@@ -54,7 +54,7 @@ pub const TABLE_2_1_UMAX: f64 = 108.0 * 108.0;
 pub const CH4_UMAX: f64 = 83.5 * 83.5;
 /// Thesis gravity (m/s²), used for Table 2.3.
 pub const G_THESIS: f64 = 9.81;
-/// Standard gravity g₀ (m/s²); Table 2.3's printed V_FBh column matches it (SPEC-NOTES).
+/// Standard gravity g₀ (m/s²); Table 2.3's printed V_FBh column matches it (docs/decisions.md).
 pub const G_STANDARD: f64 = 9.80665;
 
 /// Documented inertia (kg·m², body frame), the thesis gives none.
@@ -124,7 +124,7 @@ pub fn table_2_1_constants(n_rotors: usize) -> PresetConstants {
     }
 }
 
-/// The Chapter 4 platform (SPEC-NOTES): Table 2.1's ℓ, c_f, c_τ, m and g, α = 25°, β = 10°,
+/// The Chapter 4 platform (docs/decisions.md): Table 2.1's ℓ, c_f, c_τ, m and g, α = 25°, β = 10°,
 /// ū = 83.5² Hz², J = [`default_inertia`].
 pub fn ch4_constants() -> PresetConstants {
     PresetConstants {
@@ -276,7 +276,7 @@ pub fn octarotor(alpha: f64, beta: f64) -> Result<Platform, ModelError> {
     Preset::Octarotor.platform(alpha, beta)
 }
 
-/// The Chapter 4 platform (SPEC-NOTES): α = 25°, β = 10°, Table 2.1's ℓ, c_f, c_τ, m,
+/// The Chapter 4 platform (docs/decisions.md): α = 25°, β = 10°, Table 2.1's ℓ, c_f, c_τ, m,
 /// ū = 83.5² Hz², J = [`default_inertia`] ([`Preset::Ch4`]).
 ///
 /// # Errors

@@ -50,7 +50,7 @@
 //!   `1 − F₃ = 0`): the thesis's cases are exactly the polynomial pieces of `F₃`. (2.12) also
 //!   equals the integral of the section area over `f_z ∈ [w, h_max]` (Simpson, exact for the
 //!   piecewise-quadratic area).
-//! * The inner and outer radii: SPEC-NOTES defines `r_i` as the distance from the origin to the
+//! * The inner and outer radii: docs/decisions.md defines `r_i` as the distance from the origin to the
 //!   nearest polygon edge (0 if the origin is outside) and `r_o` as the distance to the farthest
 //!   vertex. The thesis's rules give exactly these in cases A–C: the section is invariant under
 //!   the dihedral group D₃ acting on the `(f_x, f_y)` plane (permuting `ũ` permutes the columns of
@@ -77,7 +77,7 @@
 //! 2. **Table 2.3, `V_FBh` row.** The printed digits (23450, 20577, 15441, 14802, 7089) are
 //!    reproduced with standard gravity `g₀ = 9.80665 m/s²`, not with the `g = 9.81 m/s²` used by
 //!    every other row, which gives 23438, 20560, 15423, 14784, 7074 (≈ 0.05–0.2 % lower). This
-//!    confirms SPEC-NOTES.
+//!    confirms docs/decisions.md.
 //! 3. **Table 2.3, `A_FBh` at 60.5°.** Printed 1222; the closed form gives 1222.504 N² with
 //!    `g = 9.81` (rounds to 1223) and 1224.119 N² with `g₀` (1224). No gravity matches; the
 //!    cell is off by one in the last digit. The 9.81 value lies only 0.004 N² above the rounding
@@ -86,7 +86,7 @@
 //!    printed digit; we keep the exact value. Every other cell of the V_FB, A_FBh, r_o and r_i rows matches with `g = 9.81`.
 //! 4. **ψ and `a` in §2.6.** ψ is introduced as an angle in `[0, 180°]` "between the edge and the
 //!    height `h_Δ`"; the edge is a column of `ū H_α` (length `2 c_f ū`, vertical component
-//!    `2 c_f c ū`), so ψ = α exactly (SPEC-NOTES: `tan ψ = tan α`). The text writes both `ā` and
+//!    `2 c_f c ū`), so ψ = α exactly (docs/decisions.md: `tan ψ = tan α`). The text writes both `ā` and
 //!    `a` for the same segment `a = h_Δ tan ψ`, the circumradius of the small pyramid's base.
 //! 5. **Notation.** (2.11) writes `mg tα` for `m g tan α`; (2.8) names the hover plane `F_B`
 //!    (it is the plane `f_z = m g`), and §2.6 writes `A_{F_B}^h` for `A_{F_B^h}`.
@@ -428,7 +428,7 @@ pub fn hover_area(p: &HexParams) -> f64 {
 /// * B: `r_i = min{|f_y,2|, |f_y,5|} = min{w t/2, 3 k s − w t/2}`, `r_o = |(f_x,1, f_y,1)|`;
 /// * C: `r_i = |f_y,1| = 3 k s − w t/2`, `r_o = |f_y,2| = 6 k s − w t`.
 ///
-/// These coincide with SPEC-NOTES' definitions (nearest edge, farthest vertex, both circles
+/// These coincide with the definitions of docs/decisions.md ("Hover-plane section and its radii") (nearest edge, farthest vertex, both circles
 /// centred at the origin) on all of `Γ_α`; see the module docs. `Some((0, 0))` at `α = 0`.
 /// Never panics.
 pub fn hover_radii(p: &HexParams) -> Option<(f64, f64)> {
@@ -688,7 +688,7 @@ mod tests {
         (a[0] + lambda * d[0]).hypot(a[1] + lambda * d[1])
     }
 
-    /// SPEC-NOTES radii of a CCW convex polygon: nearest edge (0 if the origin is outside),
+    /// Radii (docs/decisions.md) of a CCW convex polygon: nearest edge (0 if the origin is outside),
     /// farthest vertex.
     fn polygon_radii(poly: &[[f64; 2]]) -> (f64, f64) {
         let n = poly.len();

@@ -1,6 +1,6 @@
 //! The gravitation-compensation (hover-plane) analyses of §2.5–2.6 and §3.5.
 //!
-//! Hover plane `f_z = m g` (2.8; SPEC-NOTES: the printed symbol ℱ_B means this plane).
+//! Hover plane `f_z = m g` (2.8; docs/decisions.md: the printed symbol ℱ_B means this plane).
 //! - `conv(ℱ_B^h) = F_B ∩ {f_z = mg}`: area `A_FBh` (N²), inner radius `r_i` (distance from the
 //!   plane's origin `(0, 0, mg)` to the nearest edge, 0 if outside) and outer radius `r_o`
 //!   (distance to the farthest vertex) (§2.5; both circles centred at the origin);

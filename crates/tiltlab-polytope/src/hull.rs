@@ -2,7 +2,7 @@
 //! is rejected, parry (`try_convex_hull`) on the points, then on rotated copies, then brute force.
 //!
 //! parry can silently return a wrong hull on structured point sets (parallel or dependent
-//! generators; `shared/DEPENDENCIES.md` measured 365 wrong hulls in 20 000 such sets), and any
+//! generators; `docs/dependencies.md` measured 365 wrong hulls in 20 000 such sets), and any
 //! floating-point hull can be wrong near degeneracies. Every hull here is checked: each input
 //! point must satisfy each facet inequality within [`crate::polytope::GEOM_RTOL`] × scale, and the
 //! boundary must close up (a 2-manifold with V − E + F = 2). A hull that fails is retried:

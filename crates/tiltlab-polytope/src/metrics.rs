@@ -205,7 +205,7 @@ mod tests {
         })
     }
 
-    /// SPEC-NOTES asks for κ-convention invariance of every metric. It holds at β = 0 but not
+    /// The thesis implies that every metric is invariant under the κ convention (docs/decisions.md, "Spin directions κ"). It holds at β = 0 but not
     /// for β ≠ 0 (V_FB 20 250.5 vs 21 414.6 N³ at α = 0.5, β = 0.3, also checked with scipy by a
     /// property-test session). What does hold is the mirror identity: flipping every κ is
     /// mirroring the platform in the x–z plane, which maps (α, β) to (−α, β).

@@ -513,7 +513,7 @@ impl Section {
         out
     }
     /// Inner radius about the plane point `c`: distance from `c` to the nearest polygon edge,
-    /// 0 if `c` is not strictly inside (SPEC-NOTES §2.5; for the hover plane `c = (0, 0, mg)`).
+    /// 0 if `c` is not strictly inside (docs/decisions.md, "Hover-plane section and its radii"; for the hover plane `c = (0, 0, mg)`).
     pub fn inner_radius(&self, c: &Vector3<f64>) -> f64 {
         let k = self.vertices.len();
         if k < 3 {

@@ -2,7 +2,7 @@
 //!
 //! A platform tilted so that gravity points along −d in the body frame hovers statically iff
 //! `mg·d ∈ F_B`; since `0 ∈ F_B` and F_B is convex, iff the radial function `ρ(d) ≥ mg`
-//! (SPEC-NOTES). Provided here:
+//! (docs/decisions.md). Provided here:
 //!
 //! - **dome volume** `V(F_B) − V(F_B ∩ B_mg)`, the part of F_B outside the ball `‖f‖ < mg`.
 //!   `V(P ∩ B_R) = ⅓ ∫ min(ρ(d), R)³ dΩ` is evaluated facet by facet: over the cone from the
@@ -136,7 +136,7 @@ pub fn radial_quadrature_volume(p: &Polytope, radius: f64, n_theta: usize) -> f6
     s / 3.0
 }
 
-/// Maximum hover tilt (§3.6, Fig 3.8), both definitions (SPEC-NOTES).
+/// Maximum hover tilt (§3.6, Fig 3.8), both definitions (docs/decisions.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HoverTilt {
     /// Largest angle (deg) between a feasible gravity direction d and e₃ (best azimuth);

@@ -1,5 +1,5 @@
 //! The unconstrained force polytope F𝒰 (§3.3): a zonotope, the Minkowski sum of the segments
-//! `[0, ū_k F e_k]` (SPEC-NOTES).
+//! `[0, ū_k F e_k]` (docs/decisions.md).
 //!
 //! Exact volume: `V_F = Σ_{i<j<k} |det(g_i, g_j, g_k)|`, g_k = ū_k F e_k (N). Exact facets: the
 //! normals ±(g_i × g_j) with support `h(n) = Σ_k max(0, n·g_k)`; the vertices of the facet with

@@ -226,7 +226,7 @@ fn regression_clip_parallelepiped_returns_two_vertex_solid() {
     }
 }
 
-/// SPEC-NOTES claims every polytope metric is independent of the spin convention; it is not for
+/// The thesis implies that every polytope metric is independent of the spin convention (docs/decisions.md, "Spin directions κ"); it is not for
 /// β ≠ 0 (independently confirmed with scipy: 20250.52 vs 21414.65 N³). This pins the finding;
 /// the identity that does hold (a mirror, (α, β) ↦ (−α, β)) is tested in `metrics.rs`.
 #[test]

@@ -1,5 +1,5 @@
 //! Benchmarks: a 10 s torque-free tumble of the Ch. 4 platform (13 states) with DOPRI5 at
-//! rtol 1e-8 and RK4 at h = 1 ms (the DEPENDENCIES.md reference numbers).
+//! rtol 1e-8 and RK4 at h = 1 ms (the docs/dependencies.md reference numbers).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;

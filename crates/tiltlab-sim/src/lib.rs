@@ -1,7 +1,7 @@
 //! # tiltlab-sim
 //!
 //! The ODE integrators of the simulation harness (thesis Ch. 4 closed loops), in-house and
-//! allocation-free on fixed-size arrays `[f64; N]` (see `DEPENDENCIES.md`, "ODE integration"):
+//! allocation-free on fixed-size arrays `[f64; N]` (see `docs/dependencies.md`, "ODE integration"):
 //!
 //! - [`Rk4`]: the classical fixed-step Runge–Kutta method of order 4;
 //! - [`Dopri5`]: the adaptive Dormand–Prince 5(4) pair with local extrapolation and FSAL

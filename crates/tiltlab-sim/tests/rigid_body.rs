@@ -1,5 +1,5 @@
 //! The torque-free tumbling rigid body of tiltlab-model (quaternion form (1.17)): invariants
-//! conserved by DOPRI5, determinism, and the timing of the DEPENDENCIES.md reference runs.
+//! conserved by DOPRI5, determinism, and the timing of the docs/dependencies.md reference runs.
 
 mod common;
 
@@ -104,7 +104,7 @@ fn rk4_and_dopri5_agree_on_the_tumble() {
     assert!(diff < 1e-8, "max |Δx| = {diff}");
 }
 
-/// Timing of the DEPENDENCIES.md reference runs; meaningful only in release:
+/// Timing of the docs/dependencies.md reference runs; meaningful only in release:
 /// `cargo test --release -p tiltlab-sim --test rigid_body -- --ignored --nocapture`.
 #[test]
 #[ignore = "timing; run in release with --ignored --nocapture"]

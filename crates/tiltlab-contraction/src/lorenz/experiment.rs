@@ -6,7 +6,8 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 use tiltlab_sim::{Dopri5, Rk4};
 
-use super::{Lorenz, LorenzMetric, LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin};
+use super::metric::LorenzMetric;
+use super::system::{Lorenz, LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin};
 use crate::ContractionError;
 use crate::controllers::{
     AdaptiveController, ClosedLoopRun, DecayWindow, NoisySettings, OutputFeedbackController,
@@ -42,7 +43,7 @@ pub struct LorenzExperiment {
     pub kappa: f64,
     /// Adaptation gain Γ = γ I.
     pub gamma: f64,
-    /// σ-modification of (5.20b) (SPEC-NOTES: +0.01; the thesis prints −0.01).
+    /// σ-modification of (5.20b) (docs/decisions.md: +0.01; the thesis prints −0.01).
     pub sigma_mod: f64,
     /// Reference initial state z₀.
     pub z0: Vector3<f64>,
@@ -84,7 +85,7 @@ impl LorenzExperiment {
     ///   κ = ρ/2 = 500;
     /// - Γ = 100 I: near the reference the estimate error obeys θ̃̇ ≈ −Γ φ φᵀ θ̃ / κ, so its
     ///   time scale is κ/(γ⟨φ²⟩) ≈ 500/(100·70) ≈ 0.07 (with Γ = I as printed it would be
-    ///   ≈ 7, too slow for the horizon at the certified κ); σ = +0.01 (SPEC-NOTES), with
+    ///   ≈ 7, too slow for the horizon at the certified κ); σ = +0.01 (docs/decisions.md), with
     ///   σ = 0 offered by the run methods' `sigma` argument;
     /// - z₀ = (1, 1, 20) (near the attractor); ten plant initial states (Fig. 5.7 shows ten
     ///   runs) x₀ = z₀ + d with d the eight corners (±2, ±2, ±2) and (1, −3, 1), (−3, 1, 3);
@@ -178,7 +179,7 @@ impl LorenzExperiment {
     }
 
     /// The one-parameter adaptive run (5.20) with φᵀ = [−x₂], ϑ = 1 and σ-modification `sigma`
-    /// (pass [`LorenzExperiment::sigma_mod`] for the SPEC-NOTES value), analytic metric.
+    /// (pass [`LorenzExperiment::sigma_mod`] for value of docs/decisions.md), analytic metric.
     ///
     /// # Errors
     /// As [`LorenzExperiment::run_synchronisation`] and [`simulate_adaptive`].

@@ -18,7 +18,7 @@
 //!   𝒫(y, ψ(t)) on.
 //! - **Sizes**: [`LearnedLorenzConfig::small`] 2×64 tanh, 50 epochs (minutes on 2 cores for
 //!   everything); [`LearnedLorenzConfig::thesis`] 4×1024, 500 epochs (§5.4.5; hours).
-//! - **Gain**: κ = `kappa_over_rho` · ρ with the *learned* ρ, default ½ (κ ≥ ρ/2, SPEC-NOTES).
+//! - **Gain**: κ = `kappa_over_rho` · ρ with the *learned* ρ, default ½ (κ ≥ ρ/2, docs/decisions.md).
 //!
 //! # Certificate
 //!
@@ -29,7 +29,8 @@
 //! margin is −δ, never positive for a learned potential), and Thm 5.4.2's admissible residual
 //! against δ (as printed and corrected). Negative margins are reported as they are.
 
-use super::{LorenzExperiment, psi_sin};
+use super::experiment::LorenzExperiment;
+use super::system::psi_sin;
 use crate::ContractionError;
 use crate::certificate::{
     CertificateOptions, CertificateReport, Samples, certify, metric_bounds, output_integrability,

@@ -4,13 +4,13 @@
 
 use nalgebra::{Matrix3, SMatrix, Vector1, Vector3};
 
-use super::{dphi, dphi_dx1, phi};
+use super::system::{dphi, dphi_dx1, phi};
 use crate::ContractionError;
 use crate::metric::{
     ContractionMetric, FeedbackPotential, OutputPotential, check_spd, symmetric_eigenvalues,
 };
 
-/// The analytic Lorenz metric P(x) = DΦ(x)ᵀ P̃ DΦ(x) (SPEC-NOTES, "Chapter 5"), with the
+/// The analytic Lorenz metric P(x) = DΦ(x)ᵀ P̃ DΦ(x) (docs/decisions.md, "Lorenz straightening coordinates"), with the
 /// straightening map Φ of [`crate::lorenz`] (DΦ g = e₁) and a constant P̃ = P̃ᵀ ≻ 0:
 ///
 /// - Killing (5.15): L_g P = DΦᵀ (L_{e₁} P̃) DΦ = 0 exactly (a constant metric along a

@@ -27,7 +27,9 @@
 
 use nalgebra::{SMatrix, SVector, Vector3};
 
-use super::{Lorenz, LorenzExperiment, LorenzMetric, dphi, dphi_dx1, phi};
+use super::experiment::LorenzExperiment;
+use super::metric::LorenzMetric;
+use super::system::{Lorenz, dphi, dphi_dx1, phi};
 use crate::ContractionError;
 use crate::certificate::{CertificateOptions, CertificateReport, Samples, certify};
 use crate::sdp::{MetricSdpOptions, MetricSdpSolution, Straightening, straightened_metric_sdp};
@@ -122,7 +124,7 @@ pub fn lorenz_certificate(
         system,
         metric,
         metric,
-        &crate::lorenz::psi_sin,
+        &super::system::psi_sin,
         samples,
         &options,
     )

@@ -972,3 +972,15 @@ impl Tape {
         })
     }
 }
+/// The network input [y, ψ(t)] of the neural metric and potential (y alone without ψ).
+pub(crate) fn network_input<const K: usize, const M: usize>(
+    y: &nalgebra::SVector<f64, K>,
+    psi: Option<fn(f64) -> nalgebra::SVector<f64, M>>,
+    t: f64,
+) -> Vec<f64> {
+    let mut v: Vec<f64> = y.iter().copied().collect();
+    if let Some(psi) = psi {
+        v.extend(psi(t).iter());
+    }
+    v
+}

@@ -1,5 +1,5 @@
 //! The neural-network route to contraction metrics and controllers of thesis §5.4.4
-//! (`contraction-notes.md` B1–B6, SPEC-NOTES "Chapter 5"): a hand-written MLP with exact
+//! (`docs/decisions.md` B1–B6 and "Resolutions in brief"): a hand-written MLP with exact
 //! forward-mode tangents and a manual reverse pass, the metric network 𝒫 with its learnable
 //! constants (ρ, λ, ε, p̲) and the loss (5.52)–(5.53), the controller network 𝒰 with the loss
 //! (5.54), Adam/AdamW, seeded data and training loops, and a JSON weight format.
@@ -40,9 +40,6 @@ pub mod optim;
 pub mod potential_net;
 pub mod train;
 
-use nalgebra::{SMatrix, SVector};
-use tiltlab_sim::rng::Purpose;
-
 pub use format::FormatError;
 pub use metric_net::{
     Condition, Constants, MetricGradient, MetricLoss, MetricNetwork, MetricSample, NeuralMetric,
@@ -54,66 +51,8 @@ pub use potential_net::{
     NeuralPotential, PotentialInput, PotentialNetwork, PotentialSample, potential_loss,
 };
 pub use train::{
-    ConstantsTraining, MetricEpoch, MetricTraining, MetricTrainingConfig, PotentialEpoch,
+    ConstantsTraining, METRIC_DATA, METRIC_INIT, METRIC_SHUFFLE, MetricEpoch, MetricTraining,
+    MetricTrainingConfig, POTENTIAL_DATA, POTENTIAL_INIT, POTENTIAL_SHUFFLE, PotentialEpoch,
     PotentialTraining, PotentialTrainingConfig, SampleConfig, StateDistribution,
     train_feedback_potential, train_metric, train_output_potential,
 };
-
-/// Stream purpose of the metric network's initial weights.
-pub const METRIC_INIT: Purpose = Purpose::Other(0x4E4E_0000);
-/// Stream purpose of the metric training/validation points.
-pub const METRIC_DATA: Purpose = Purpose::Other(0x4E4E_0001);
-/// Stream purpose of the metric training's per-epoch shuffles (run = epoch).
-pub const METRIC_SHUFFLE: Purpose = Purpose::Other(0x4E4E_0002);
-/// Stream purpose of the potential network's initial weights.
-pub const POTENTIAL_INIT: Purpose = Purpose::Other(0x4E4E_0010);
-/// Stream purpose of the potential training/validation points.
-pub const POTENTIAL_DATA: Purpose = Purpose::Other(0x4E4E_0011);
-/// Stream purpose of the potential training's per-epoch shuffles (run = epoch).
-pub const POTENTIAL_SHUFFLE: Purpose = Purpose::Other(0x4E4E_0012);
-
-/// The network input [y, ψ(t)] of the neural metric and potential (y alone without ψ).
-pub(crate) fn network_input<const K: usize, const M: usize>(
-    y: &SVector<f64, K>,
-    psi: Option<fn(f64) -> SVector<f64, M>>,
-    t: f64,
-) -> Vec<f64> {
-    let mut v: Vec<f64> = y.iter().copied().collect();
-    if let Some(psi) = psi {
-        v.extend(psi(t).iter());
-    }
-    v
-}
-
-/// Eigen-decomposition of the symmetric part of `a` by cyclic Jacobi rotations (at most 60
-/// sweeps, the rotation of [`crate::metric::symmetric_eigenvalues`] with the rotations
-/// accumulated): eigenvalues ascending and the matching orthonormal eigenvectors as columns.
-pub(crate) fn sym_eig<const N: usize>(
-    a: &SMatrix<f64, N, N>,
-) -> (SVector<f64, N>, SMatrix<f64, N, N>) {
-    let mut v = SMatrix::<f64, N, N>::identity();
-    let m = crate::metric::jacobi_diagonalise(a, Some(&mut v));
-    let mut order: [usize; N] = std::array::from_fn(|i| i);
-    order.sort_by(|&i, &j| m[(i, i)].total_cmp(&m[(j, j)]));
-    let values = SVector::<f64, N>::from_fn(|i, _| m[(order[i], order[i])]);
-    let vectors = SMatrix::<f64, N, N>::from_fn(|r, c| v[(r, order[c])]);
-    (values, vectors)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use nalgebra::Matrix3;
-
-    #[test]
-    fn sym_eig_matches_reconstruction() {
-        let a = Matrix3::new(4.0, 1.0, -2.0, 1.0, 3.0, 0.5, -2.0, 0.5, -1.0);
-        let (w, v) = sym_eig(&a);
-        let rec = v * Matrix3::from_diagonal(&w) * v.transpose();
-        assert!((rec - a).amax() < 1e-12);
-        assert!((v.transpose() * v - Matrix3::identity()).amax() < 1e-12);
-        assert!(w[0] <= w[1] && w[1] <= w[2]);
-        let ev = crate::metric::symmetric_eigenvalues(&a);
-        assert!((ev - w).amax() < 1e-12);
-    }
-}

@@ -11,7 +11,7 @@
 //! ```
 //!
 //! with the defaults β₁ = 0.9, β₂ = 0.999, ε = 1e-8 and, for AdamW, wd = 0.01 (PyTorch's
-//! default; the thesis gives no value, `contraction-notes.md` open question 12).
+//! default; the thesis gives no value, `docs/decisions.md` Q12).
 
 use crate::ContractionError;
 

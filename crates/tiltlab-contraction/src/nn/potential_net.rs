@@ -1,5 +1,5 @@
 //! The controller network 𝒰 of thesis §5.4.4.2: the feedback potential u_f learned from the
-//! integrability condition, with the metric frozen (`contraction-notes.md` B4).
+//! integrability condition, with the metric frozen (`docs/decisions.md` B4).
 //!
 //! # Loss (5.54)
 //!
@@ -208,7 +208,7 @@ impl<const IN: usize, const M: usize> NeuralPotential<IN, M> {
     }
 
     fn input(&self, y: &SVector<f64, IN>, t: f64) -> Vec<f64> {
-        super::network_input(y, self.psi, t)
+        crate::nn::mlp::network_input(y, self.psi, t)
     }
 
     fn value(&self, y: &SVector<f64, IN>, t: f64) -> SVector<f64, M> {

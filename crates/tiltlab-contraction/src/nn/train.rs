@@ -1,7 +1,7 @@
 //! Training loops of thesis §5.4.4: first the metric network 𝒫 with Adam (§5.4.4.1), then,
 //! with 𝒫 frozen, the controller network 𝒰 with AdamW (§5.4.4.2).
 //!
-//! # Data (`contraction-notes.md` B3)
+//! # Data (`docs/decisions.md` B3)
 //!
 //! `count` points (x, t) are drawn once from [`SampleConfig`] with the stream
 //! `Stream(seed, 0, `[`METRIC_DATA`]`)` (resp. [`POTENTIAL_DATA`]): per point the n state
@@ -62,10 +62,20 @@ use crate::nn::optim::{Adam, AdamConfig, LrSchedule};
 use crate::nn::potential_net::{
     NeuralPotential, PotentialInput, PotentialNetwork, PotentialSample, potential_loss,
 };
-use crate::nn::{
-    METRIC_DATA, METRIC_INIT, METRIC_SHUFFLE, POTENTIAL_DATA, POTENTIAL_INIT, POTENTIAL_SHUFFLE,
-};
 use crate::system::ControlAffine;
+
+/// Stream purpose of the metric network's initial weights.
+pub const METRIC_INIT: Purpose = Purpose::Other(0x4E4E_0000);
+/// Stream purpose of the metric training/validation points.
+pub const METRIC_DATA: Purpose = Purpose::Other(0x4E4E_0001);
+/// Stream purpose of the metric training's per-epoch shuffles (run = epoch).
+pub const METRIC_SHUFFLE: Purpose = Purpose::Other(0x4E4E_0002);
+/// Stream purpose of the potential network's initial weights.
+pub const POTENTIAL_INIT: Purpose = Purpose::Other(0x4E4E_0010);
+/// Stream purpose of the potential training/validation points.
+pub const POTENTIAL_DATA: Purpose = Purpose::Other(0x4E4E_0011);
+/// Stream purpose of the potential training's per-epoch shuffles (run = epoch).
+pub const POTENTIAL_SHUFFLE: Purpose = Purpose::Other(0x4E4E_0012);
 
 /// The distribution of the sampled states. A per-axis vector of length 1 applies to every
 /// axis.

@@ -13,7 +13,7 @@ use std::time::Duration;
 
 use nalgebra::{DMatrix, SMatrix};
 
-use super::{
+use super::program::{
     LmiProgram, SdpSettings, SdpStatus, check_finite, check_margin, dense, sym_basis, sym_from,
     sym_pairs,
 };

@@ -53,7 +53,7 @@ use std::time::{Duration, Instant};
 
 use nalgebra::{DMatrix, SMatrix, SVector};
 
-use super::{
+use super::program::{
     LmiProgram, SdpSettings, SdpStatus, check_margin, dense, sym_basis, sym_from_pairs, sym_pairs,
 };
 use crate::ContractionError;

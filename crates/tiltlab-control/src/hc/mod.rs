@@ -58,7 +58,7 @@
 //! d\* d\*ᵀ R(q′_Δ)ᵀ ω_r, the reference's angular velocity in the desired frame projected on d\*,
 //! which removes that lag and leaves Remark 4.4.1 intact.
 //!
-//! # Attitude loop ("as in \[5\]", not given in the thesis; SPEC-NOTES)
+//! # Attitude loop ("as in \[5\]", not given in the thesis; docs/decisions.md)
 //!
 //! A quaternion PD with feed-forward that drives q_Δ = q_d⁻¹ ∘ q = [η_Δ, ε_Δ] to the identity
 //! (Remark 4.4.2: towards q_d, not q_r). With R_Δ = R(q_Δ) the desired rate in the body frame is
@@ -68,7 +68,7 @@
 //! τ_r = ω × J ω + J (R_Δᵀ ω̇_d − ω × ω_d^B) − k_R s ε_Δ − k_ω (ω − ω_d^B)
 //! ```
 //!
-//! This is the SPEC-NOTES form τ_r = ω×Jω + Jω̇_d − k_R ε_Δ − k_ω(ω − ω_d) written in the body
+//! This is the form of docs/decisions.md τ_r = ω×Jω + Jω̇_d − k_R ε_Δ − k_ω(ω − ω_d) written in the body
 //! frame exactly (the two coincide when q = q_d). With ω̃ = ω − ω_d^B the closed loop is
 //! J dω̃/dt = −k_R s ε_Δ − k_ω ω̃, and V = ½ ω̃ᵀJω̃ + 2 k_R (1 − s η_Δ) has V̇ = −k_ω ‖ω̃‖².
 //! ω̇_d is the backward difference of ω_d between successive updates, (ω_d,k − ω_d,k−1)/dt

@@ -192,7 +192,7 @@ fn hc_allocation_identities_ch4() {
 
 #[test]
 fn rank_m_fbar_is_three_at_beta_zero() {
-    // SPEC-NOTES: the thesis ties H to β ≠ 0, but rank(M F̄) = 3 already at β = 0.
+    // docs/decisions.md: the thesis ties H to β ≠ 0, but rank(M F̄) = 3 already at β = 0.
     let p = presets::hexarotor_table_2_1_params(25f64.to_radians(), 0.0).expect("preset");
     let a = check_identities(&p, "(25°, 0°)");
     let sv = a.m_fbar_singular_values();

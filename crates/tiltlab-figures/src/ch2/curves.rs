@@ -4,11 +4,12 @@
 use serde_json::json;
 use tiltlab_polytope::closed_form::{self, HoverCase};
 
-use super::{
+use super::family::{
     G, Metrics, SweepRow, boundaries_deg, boundaries_json, case_bands, case_letter, closed_at,
-    general, grid_argmax_half_degree, hex, located_max, rounds_to, sweep, worst_rel,
+    general, grid_argmax_half_degree, hex, located_max, sweep, worst_rel,
 };
 use crate::FigureError;
+use crate::figure::rounds_to;
 use crate::figure::{Check, Context, Output, fmt_f64};
 use tiltlab_plot::{LegendPosition, LinePlot, Marker, Series, SeriesStyle, VLine, line_plot};
 use tiltlab_polytope::search::{golden_max, roots};
@@ -589,7 +590,7 @@ pub(super) fn fig_2_8(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
     // Same location with g₀ (Table 2.3's printed V_FBh row uses it).
     let (a_g0, v_g0) = golden_max(
         |a| {
-            super::hex(a, tiltlab_model::presets::G_STANDARD)
+            super::family::hex(a, tiltlab_model::presets::G_STANDARD)
                 .map_or(f64::NAN, |p| closed_form::v_fbh(&p))
         },
         0.0,

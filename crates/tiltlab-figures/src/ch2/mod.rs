@@ -27,7 +27,7 @@
 //!   needle there at equal axis scales, so its angle is taken near the end of the case; the case boundaries of the Table 2.1 platform with g = 9.81 m/s² are
 //!   11.12°, 60.62° and 70.91°. Fig 2.7 uses the thesis's α = 25° (case B).
 //! * Gravity: g = 9.81 m/s² everywhere (the thesis's), except Table 2.3's extra `V_FBh_g0`
-//!   column (g₀ = 9.80665 m/s², SPEC-NOTES).
+//!   column (g₀ = 9.80665 m/s², docs/decisions.md).
 //! * Located features: maxima by golden-section search on the closed form (tolerance 1e-9°),
 //!   equal-volume angles by sign-change scanning plus bisection; the general route is evaluated
 //!   at the located angle for comparison.
@@ -41,30 +41,12 @@
 //! off) and the notes each generator writes into the manifest.
 
 mod curves;
+mod family;
 mod scenes;
 mod sections;
 mod tables;
 
-use rayon::prelude::*;
-use serde_json::{Value, json};
-use tiltlab_model::{Platform, presets};
-use tiltlab_polytope::closed_form::{self, HexParams, HoverCase};
-use tiltlab_polytope::hover::{HoverSection, extra_hovering_polytope, hover_section};
-use tiltlab_polytope::{Method, Polytope, zero_moment_polytope};
-
-use crate::FigureError;
-use crate::figure::{Context, FigureSpec};
-use tiltlab_plot::Band;
-
-/// Gravity used throughout the chapter (m/s²).
-const G: f64 = presets::G_THESIS;
-
-/// Representative cant angles (deg) of cases A, B, C (Fig 2.4, Fig 2.6, Table 2.2).
-const REPRESENTATIVE: [(HoverCase, f64); 3] = [
-    (HoverCase::A, 10.0),
-    (HoverCase::B, 35.0),
-    (HoverCase::C, 65.0),
-];
+use crate::figure::FigureSpec;
 
 /// Registry entries of this module, in thesis order.
 pub fn specs() -> Vec<FigureSpec> {
@@ -142,240 +124,14 @@ pub fn specs() -> Vec<FigureSpec> {
     ]
 }
 
-// ---------------------------------------------------------------------------------------------
-// Shared helpers.
-// ---------------------------------------------------------------------------------------------
-
-/// The closed-form parameters of the Table 2.1 platform at `alpha_deg` with gravity `g`.
-fn hex(alpha_deg: f64, g: f64) -> Result<HexParams, FigureError> {
-    Ok(HexParams::table_2_1(alpha_deg.to_radians(), g)?)
-}
-
-/// The Table 2.1 platform (model crate) at `alpha_deg` with gravity `g`.
-fn platform(alpha_deg: f64, g: f64) -> Result<Platform, FigureError> {
-    Ok(presets::table_2_1(alpha_deg.to_radians())?.with_gravity(g)?)
-}
-
-/// The five scalar metrics of Chapter 2.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Metrics {
-    /// V_FB (N³).
-    v_fb: f64,
-    /// A_FBh (N²).
-    a_fbh: f64,
-    /// r_i (N).
-    r_i: f64,
-    /// r_o (N).
-    r_o: f64,
-    /// V_FBh (N³).
-    v_fbh: f64,
-}
-
-impl Metrics {
-    /// By the closed forms; radii 0 in case D (empty section).
-    fn closed(p: &HexParams) -> Self {
-        let (r_i, r_o) = closed_form::hover_radii(p).unwrap_or((0.0, 0.0));
-        Metrics {
-            v_fb: closed_form::v_fb(p),
-            a_fbh: closed_form::hover_area(p),
-            r_i,
-            r_o,
-            v_fbh: closed_form::v_fbh(p),
-        }
-    }
-}
-
-/// The general polytope route at one angle: F_B, its hover section and its extra-hovering part.
-struct General {
-    /// F_B (N).
-    fb: Polytope,
-    /// F_B ∩ {f_z = mg}.
-    section: HoverSection,
-    /// {f ∈ F_B : f_z ≥ mg}.
-    above: Polytope,
-    /// mg (N).
-    weight: f64,
-    /// The metrics.
-    metrics: Metrics,
-}
-
-/// The general route (vertex enumeration of the input-box slice, section, clip) at `alpha_deg`.
-fn general(alpha_deg: f64, g: f64) -> Result<General, FigureError> {
-    let plat = platform(alpha_deg, g)?;
-    let weight = plat.weight();
-    let fb = zero_moment_polytope(&plat, Method::Exact)?.polytope;
-    let section = hover_section(&fb, weight)?;
-    let above = extra_hovering_polytope(&fb, weight)?;
-    let metrics = Metrics {
-        v_fb: fb.volume(),
-        a_fbh: section.area,
-        r_i: section.r_i,
-        r_o: section.r_o,
-        v_fbh: above.volume(),
-    };
-    Ok(General {
-        fb,
-        section,
-        above,
-        weight,
-        metrics,
-    })
-}
-
-/// One α sample of a sweep.
-struct SweepRow {
-    alpha_deg: f64,
-    case: HoverCase,
-    closed: Metrics,
-    general: Metrics,
-}
-
-/// The α grid: every 0.1° on [0°, 90°) (quick: every 1°), as exact multiples of the step.
-fn alpha_grid(quick: bool) -> Vec<f64> {
-    if quick {
-        (0..90).map(f64::from).collect()
-    } else {
-        (0..900).map(|i| f64::from(i) / 10.0).collect()
-    }
-}
-
-/// Both routes on the α grid (in parallel, in grid order).
-fn sweep(ctx: &Context<'_>) -> Result<Vec<SweepRow>, FigureError> {
-    let grid = alpha_grid(ctx.quick);
-    (ctx.progress)(&format!(
-        "closed form + general route at {} angles",
-        grid.len()
-    ));
-    grid.par_iter()
-        .map(|&a| {
-            let p = hex(a, G)?;
-            Ok(SweepRow {
-                alpha_deg: a,
-                case: closed_form::hover_case(&p),
-                closed: Metrics::closed(&p),
-                general: general(a, G)?.metrics,
-            })
-        })
-        .collect()
-}
-
-/// Worst relative difference `|a − b| / max(|a|, |b|, floor)` over pairs.
-fn worst_rel(pairs: impl Iterator<Item = (f64, f64)>, floor: f64) -> f64 {
-    pairs
-        .map(|(a, b)| (a - b).abs() / a.abs().max(b.abs()).max(floor))
-        .fold(0.0, f64::max)
-}
-
-/// Case boundaries (deg) `[α_AB, α_BC, α_CD]` for gravity `g`.
-fn boundaries_deg(g: f64) -> [f64; 3] {
-    closed_form::case_boundaries(
-        presets::TABLE_2_1_CF,
-        presets::TABLE_2_1_UMAX,
-        presets::TABLE_2_1_MASS * g,
-    )
-    .map(f64::to_degrees)
-}
-
-/// Shaded bands of the cases A–D on [0°, 90°).
-fn case_bands() -> Vec<Band> {
-    let b = boundaries_deg(G);
-    let edges = [0.0, b[0], b[1], b[2], 90.0];
-    ["A", "B", "C", "D"]
-        .iter()
-        .enumerate()
-        .map(|(i, l)| Band {
-            x0: edges[i],
-            x1: edges[i + 1],
-            label: format!("case {l}"),
-        })
-        .collect()
-}
-
-/// "Representative angles 10° (A), 35° (B), 65° (C) (case boundaries …)" for the notes.
-fn representative_text() -> String {
-    let b = boundaries_deg(G);
-    format!(
-        "Representative angles {} (checked with hover_case; case boundaries A→B {:.2}°, B→C \
-         {:.2}°, C→D {:.2}°)",
-        REPRESENTATIVE
-            .iter()
-            .map(|(c, a)| format!("{a}° (case {})", case_letter(*c)))
-            .collect::<Vec<_>>()
-            .join(", "),
-        b[0],
-        b[1],
-        b[2]
-    )
-}
-
-/// The letter of a case.
-fn case_letter(c: HoverCase) -> &'static str {
-    match c {
-        HoverCase::A => "A",
-        HoverCase::B => "B",
-        HoverCase::C => "C",
-        HoverCase::D => "D",
-    }
-}
-
-/// The case boundaries as JSON (deg).
-fn boundaries_json() -> Value {
-    let b = boundaries_deg(G);
-    json!({
-        "A_B_deg": b[0],
-        "B_C_deg": b[1],
-        "C_D_deg": b[2],
-        "formula": "α = acos(mg / (n c_f ū)), n = 2, 4, 6 (§2.5 thresholds)",
-        "g": G,
-    })
-}
-
-/// `f` of the closed form at `alpha_deg` (NaN outside Γ_α: never panics).
-fn closed_at(alpha_deg: f64, f: impl Fn(&Metrics) -> f64) -> f64 {
-    hex(alpha_deg, G).map_or(f64::NAN, |p| f(&Metrics::closed(&p)))
-}
-
-use crate::figure::rounds_to;
-
-/// A located maximum as JSON, with the general route's value at the same angle.
-fn located_max(
-    alpha_deg: f64,
-    value: f64,
-    general_value: f64,
-    extra: serde_json::Map<String, Value>,
-) -> Value {
-    let case = hex(alpha_deg, G).map_or("?", |p| case_letter(closed_form::hover_case(&p)));
-    let mut m = serde_json::Map::new();
-    m.insert("alpha_deg".into(), json!(alpha_deg));
-    m.insert("value".into(), json!(value));
-    m.insert("general_route_value".into(), json!(general_value));
-    m.insert("case".into(), json!(case));
-    m.insert(
-        "method".into(),
-        json!("golden-section search on the closed form, tolerance 1e-9°"),
-    );
-    m.extend(extra);
-    Value::Object(m)
-}
-
-/// Argmax of the closed-form metric on the 0.5° grid {0, 0.5, …, 89.5} (the spacing of Table
-/// 2.3's columns).
-fn grid_argmax_half_degree(f: impl Fn(&Metrics) -> f64) -> f64 {
-    let mut best = (0.0, f64::NEG_INFINITY);
-    for i in 0..180 {
-        let a = f64::from(i) / 2.0;
-        let v = closed_at(a, &f);
-        if v > best.1 {
-            best = (a, v);
-        }
-    }
-    best.0
-}
-
 #[cfg(test)]
 mod tests {
+    use super::family::*;
     use super::*;
     use crate::figure::run_one;
+    use serde_json::Value;
+    use tiltlab_polytope::Method;
+    use tiltlab_polytope::closed_form;
 
     #[test]
     fn every_spec_runs_in_quick_mode() {

@@ -6,7 +6,7 @@ use serde_json::{Value, json};
 use tiltlab_polytope::Halfspace;
 use tiltlab_polytope::closed_form::{self, HoverCase};
 
-use super::{G, General, REPRESENTATIVE, case_letter, general, hex, platform, worst_rel};
+use super::family::{G, General, REPRESENTATIVE, case_letter, general, hex, platform, worst_rel};
 use crate::FigureError;
 use crate::figure::{Check, Context, Output};
 use crate::meshes::{BLUE, GREEN, ORANGE, RED, plane_mesh, polytope_mesh};
@@ -297,7 +297,7 @@ pub(super) fn fig_2_6(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
          positions p_i = ℓ R_z((i−1)60°) e₁, propeller discs) with green arrows along the \
          spinning axes z_Pi (2.1), the thesis's 'green arrows representing the forces for each \
          propeller' (drawn with equal length: direction only), and the body axis z_B.",
-        super::representative_text()
+        super::family::representative_text()
     ));
     out.note(
         "Shapes as in §2.6: case A = F_B minus a tetrahedron at the origin; case B = the big \
@@ -466,7 +466,7 @@ pub(super) fn fig_2_7(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         rel(terms.h_delta, small_height) < ROUND_OFF_RTOL,
     ));
     out.check(Check::rule(
-        "ψ (angle between a generator edge and the height) = α (SPEC-NOTES)",
+        "ψ (angle between a generator edge and the height) = α (docs/decisions.md)",
         format!("{a}°"),
         format!("{:.6}°", psi_geom.to_degrees()),
         (psi_geom.to_degrees() - a).abs() < ROUND_OFF_RTOL,

@@ -7,7 +7,7 @@
 use serde_json::json;
 use tiltlab_polytope::closed_form::{self, HexParams, HoverCase};
 
-use super::{G, REPRESENTATIVE, case_letter, general, hex};
+use super::family::{G, REPRESENTATIVE, case_letter, general, hex};
 use crate::FigureError;
 use crate::figure::{Check, Context, Output, fmt_f64};
 use tiltlab_plot::{Circle, Marker, Polygon2, PolygonPlot, polygon_plot};
@@ -465,7 +465,7 @@ pub(super) fn fig_2_4(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
          the nearest vertex of the general route's section F_B ∩ {{f_z = mg}}. Circles centred \
          at the origin: inner radius = distance to the nearest edge, outer = distance to the \
          farthest vertex (the thesis's rules give the same).",
-        super::representative_text()
+        super::family::representative_text()
     ));
     out.note(
         "The thesis numbers the vertices P_i, i ∈ {1, …, 6}, in its figure without giving the \

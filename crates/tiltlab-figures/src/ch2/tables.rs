@@ -6,12 +6,13 @@ use tiltlab_model::presets;
 use tiltlab_polytope::closed_form::{self, HoverCase};
 use tiltlab_polytope::{Method, analyze};
 
-use super::sections::{evaluate, table_2_2 as formulas};
-use super::{
+use super::family::{
     G, Metrics, REPRESENTATIVE, boundaries_deg, case_letter, grid_argmax_half_degree, hex,
-    platform, rounds_to, worst_rel,
+    platform, worst_rel,
 };
+use super::sections::{evaluate, table_2_2 as formulas};
 use crate::FigureError;
+use crate::figure::rounds_to;
 use crate::figure::{Check, Context, Output, fmt_f64};
 use tiltlab_plot::{TablePicture, table_picture};
 
@@ -299,7 +300,10 @@ pub(super) fn table_2_2(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
          the printed f_x, f_y with f_z = mg, and the vertex of the general route's section. \
          The min/max tags are copied from the thesis.",
     );
-    out.note(format!("{} (as in Fig 2.4).", super::representative_text()));
+    out.note(format!(
+        "{} (as in Fig 2.4).",
+        super::family::representative_text()
+    ));
     Ok(())
 }
 
@@ -566,7 +570,7 @@ pub(super) fn table_2_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), Figur
             .join(", ")
     ));
     out.note(
-        "Gravity (SPEC-NOTES): with g = 9.81 m/s² the V_FB, A_FBh, r_o and r_i rows reproduce \
+        "Gravity (docs/decisions.md): with g = 9.81 m/s² the V_FB, A_FBh, r_o and r_i rows reproduce \
          the printed digits (one A_FBh cell excepted, below), but the V_FBh row does not \
          (23438, 20560, 15423, 14784, 7074 vs printed 23450, 20577, 15441, 14802, 7089, \
          0.05–0.2 % lower); with standard gravity g₀ = 9.80665 m/s² all five printed V_FBh \

@@ -295,7 +295,7 @@ pub(crate) fn fig_3_8(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
             .map_or_else(|| "?".to_string(), |x| x.to_string().replace('"', ""))
     };
     out.note(format!(
-        "Both definitions (SPEC-NOTES): best azimuth = the largest angle between e₃ and a feasible gravity direction d \
+        "Both definitions (docs/decisions.md): best azimuth = the largest angle between e₃ and a feasible gravity direction d \
          (ρ(d) ≥ mg, d = body-frame direction of the required thrust); every azimuth = the largest θ such that every \
          direction within θ of e₃ is feasible. NaN (grey) where no static hover exists (best) or where upright hover \
          is infeasible (every); the red line is the upright hover boundary max f_z = mg. At β = 0 the best-azimuth \

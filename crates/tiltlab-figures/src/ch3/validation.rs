@@ -1,5 +1,5 @@
 //! Fig 3.3: validation of the polytopes by "simulation" — the rigid-body model with the body
-//! clamped (our analogue of the thesis's Gazebo experiment, SPEC-NOTES §3.3.1).
+//! clamped (our analogue of the thesis's Gazebo experiment, docs/decisions.md, "Validation by simulation").
 
 use nalgebra::Vector3;
 use serde_json::json;
@@ -180,7 +180,7 @@ pub(crate) fn fig_3_3(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         tau_max <= 1e-9 * tau_scale,
     ));
     out.note(
-        "Our analogue of the Gazebo test (SPEC-NOTES): the rigid-body model (1.17) with the body clamped at rest \
+        "Our analogue of the Gazebo test (docs/decisions.md): the rigid-body model (1.17) with the body clamped at rest \
          (tiltlab_model::dynamics::clamped_wrench reads f = m(v̇ + g e₃), τ = J ω̇). (a) all 2⁶ = 64 vertices of the \
          input box; (b) the vertices of the zero-moment input slice 𝒰 ∩ ker M. The measured forces are hulled \
          (validated parry hull) and compared with the exact zonotope volume (a) and the exact F_B (b). Our plant \

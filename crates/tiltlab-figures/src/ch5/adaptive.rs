@@ -34,7 +34,7 @@ struct Variant {
     key: &'static str,
 }
 
-/// σ = 0 (main curves), σ = +0.01 (SPEC-NOTES), σ = −0.01 (as printed).
+/// σ = 0 (main curves), σ = +0.01 (docs/decisions.md), σ = −0.01 (as printed).
 const VARIANTS: [Variant; 3] = [
     Variant {
         sigma: 0.0,
@@ -205,9 +205,9 @@ impl<const D: usize> AdaptiveSet<D> {
             ex.t_end
         ));
         out.note(
-            "Adaptive law θ̂̇ = −Γ[φ(x) gᵀP(x)(x − z) + σθ̂] (SPEC-NOTES reading of (5.20b)). \
+            "Adaptive law θ̂̇ = −Γ[φ(x) gᵀP(x)(x − z) + σθ̂] (reading of docs/decisions.md of (5.20b)). \
              Three σ are run: σ = 0 (main curves: exact convergence and identification), \
-             σ = +0.01 (SPEC-NOTES: the σ-modification sign) and σ = −0.01 (the thesis's printed \
+             σ = +0.01 (docs/decisions.md: the σ-modification sign) and σ = −0.01 (the thesis's printed \
              value). With σ ≠ 0 the leakage σθ̂ balances the gradient term at a nonzero tracking \
              error, so the error stalls at 1e-4–1e-3 and θ̂ never settles: it oscillates with \
              the chaotic excitation φ(x), below ϑ for σ > 0 and above it for σ < 0 (second-half \
@@ -463,7 +463,7 @@ impl<const D: usize> AdaptiveSet<D> {
             main.final_error <= FINAL_ERROR_MAX,
         ));
         out.check(Check::rule(
-            "final ‖x − z‖ with σ = +0.01 (SPEC-NOTES sign) ≤ 1e-7",
+            "final ‖x − z‖ with σ = +0.01 (sign of docs/decisions.md) ≤ 1e-7",
             "exponential convergence (σ = −0.01 printed)",
             format!(
                 "{} (σ = +0.01), {} (σ = −0.01): stalls, σ-modification leaks",
@@ -625,7 +625,7 @@ impl<const D: usize> AdaptiveSet<D> {
         for (k, what, sign, thesis) in [
             (
                 1,
-                "σ = +0.01 (SPEC-NOTES sign)",
+                "σ = +0.01 (sign of docs/decisions.md)",
                 "below",
                 "the estimate converges to its true value (with σ = −0.01 printed)",
             ),

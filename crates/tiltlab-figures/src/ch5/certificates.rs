@@ -1,7 +1,7 @@
 //! Certificates of the Chapter 5 metrics: the analytic metric's report on the certificate grid,
 //! the learned networks' report next to it, and the files and checks written from them.
 
-use super::sources::{NN_SEED, Source};
+use super::sources::{NN_SEED, Source, cert_per_axis};
 use crate::FigureError;
 use crate::figure::sig3;
 use crate::figure::{Check, Context, Output, fmt_f64};
@@ -16,9 +16,6 @@ use tiltlab_contraction::lorenz::learned::Stage;
 use tiltlab_contraction::lorenz::{LorenzRegressor, THETA_TRUE_ONE, THETA_TRUE_TWO, psi_sin};
 use tiltlab_contraction::{CertificateReport, ContractionError};
 use tiltlab_plot::{LegendPosition, LinePlot, Series};
-
-/// Certificate grid points per axis (full / quick).
-const CERT_PER_AXIS: (usize, usize) = (31, 11);
 
 /// Floor of the exponential-bound check: below it the error sits at round-off.
 pub(crate) const BOUND_FLOOR: f64 = 1e-13;
@@ -37,15 +34,6 @@ pub(crate) struct Certificate {
     pub required_rho: f64,
     /// Global (p̲, p̄) of the metric.
     pub p_bounds: (f64, f64),
-}
-
-/// Certificate grid points per axis.
-pub(crate) fn cert_per_axis(quick: bool) -> usize {
-    if quick {
-        CERT_PER_AXIS.1
-    } else {
-        CERT_PER_AXIS.0
-    }
 }
 
 /// Certifies the analytic metric of `ex` (state feedback (5.14a,b), (5.9), (5.15), (5.16);

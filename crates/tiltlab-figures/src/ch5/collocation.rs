@@ -288,7 +288,7 @@ pub(crate) fn fig_b_1(ctx: &Context<'_>, out: &mut Output) -> Result<(), FigureE
         &ctx.dir,
         "margins.json",
         &json!({
-            "map": "f(x) = (0.5 x₁ + 0.2 sin x₂, 0.4 x₂ + 0.1 x₁²) (contraction-notes A5)",
+            "map": "f(x) = (0.5 x₁ + 0.2 sin x₂, 0.4 x₂ + 0.1 x₁²) (docs/decisions.md A5)",
             "domain": [setup.domain.lower(), setup.domain.upper()],
             "rho": FIG_B1_RHO,
             "C": "I",

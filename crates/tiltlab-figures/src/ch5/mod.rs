@@ -27,7 +27,7 @@
 //!   (noise-free, DOPRI5 rtol 1e-10 / atol 1e-14, output every 0.01 s) and 10 s (noisy, RK4
 //!   h = 1e-3, σ_y = σ_u = 0.1, seed 5).
 //! - **Adaptive runs** (Figs 5.1–5.6) show run 0 (x₀ = z₀ + (2, 2, 2)) with three σ of (5.20b):
-//!   σ = 0 (main curves), σ = +0.01 (the SPEC-NOTES sign) and σ = −0.01 (as printed), plus the
+//!   σ = 0 (main curves), σ = +0.01 (the sign of docs/decisions.md) and σ = −0.01 (as printed), plus the
 //!   same loop without adaptation (θ̂ ≡ 0, Γ = 1e-300 I) as the baseline §5.3.2 compares to.
 //!   With σ ≠ 0 the estimate is biased and the error stalls at 1e-4–1e-3; the checks say so.
 //! - **Certified rate**: ‖e(t)‖ ≤ √(p̄/p̲) e^(−λt) ‖e(0)‖ with λ and (p̄, p̲) of the analytic

@@ -2,7 +2,6 @@
 //! the analytic metric or the learned networks (trained once per run, shared through the run's
 //! store), and the closed-loop runs of either.
 
-use super::certificates::cert_per_axis;
 use crate::FigureError;
 use crate::figure::Context;
 use crate::figure::sig3;
@@ -11,8 +10,10 @@ use tiltlab_contraction::ContractionError;
 use tiltlab_contraction::certificate::metric_bounds;
 use tiltlab_contraction::controllers::ClosedLoopRun;
 use tiltlab_contraction::lorenz::LorenzExperiment;
-use tiltlab_contraction::lorenz::learned::{LearnedLorenz, LearnedLorenzConfig, Stage, train_lorenz};
 use tiltlab_contraction::lorenz::LorenzRegressor;
+use tiltlab_contraction::lorenz::learned::{
+    LearnedLorenz, LearnedLorenzConfig, Stage, train_lorenz,
+};
 
 /// Number of initial conditions in quick mode.
 const QUICK_RUNS: usize = 3;
@@ -137,7 +138,7 @@ fn train(ctx: &Context<'_>) -> Result<Learned, FigureError> {
 /// Where a Chapter 5 figure's metric and potentials come from.
 #[derive(Clone)]
 pub(crate) enum Source {
-    /// The analytic metric of SPEC-NOTES and its exact potentials.
+    /// The analytic metric of docs/decisions.md and its exact potentials.
     Analytic,
     /// The learned networks (§5.4.4).
     Learned(Arc<Learned>),
@@ -278,3 +279,15 @@ impl Source {
 
 /// Γ of the non-adaptive baseline: θ̂ stays at 0 to round-off (≈ 1e-297).
 pub(crate) const GAMMA_OFF: f64 = 1e-300;
+
+/// Certificate grid points per axis (full / quick).
+const CERT_PER_AXIS: (usize, usize) = (31, 11);
+
+/// Certificate grid points per axis.
+pub(crate) fn cert_per_axis(quick: bool) -> usize {
+    if quick {
+        CERT_PER_AXIS.1
+    } else {
+        CERT_PER_AXIS.0
+    }
+}

@@ -60,7 +60,7 @@ impl Check {
         let agrees = (ours - thesis).abs() <= tol;
         Self::with(
             what,
-            super::fmt_f64(thesis),
+            super::number::fmt_f64(thesis),
             sig3(ours),
             Tolerance::Absolute(tol),
             Some(agrees),
@@ -73,7 +73,7 @@ impl Check {
         let agrees = rel_diff(ours, thesis) <= rtol;
         Self::with(
             what,
-            super::fmt_f64(thesis),
+            super::number::fmt_f64(thesis),
             sig3(ours),
             Tolerance::Relative(rtol),
             Some(agrees),
@@ -86,7 +86,7 @@ impl Check {
         let agrees = rounds_to(ours, thesis, decimals);
         Self::with(
             what,
-            super::fmt_f64(thesis),
+            super::number::fmt_f64(thesis),
             sig3(ours),
             Tolerance::Printed { decimals },
             Some(agrees),
@@ -157,7 +157,7 @@ pub fn rounds_to(value: f64, printed: f64, decimals: i32) -> bool {
 /// the one number format of the checks' texts.
 pub fn sig3(v: f64) -> String {
     if !v.is_finite() {
-        return super::fmt_f64(v);
+        return super::number::fmt_f64(v);
     }
     let a = v.abs();
     if a == 0.0 {

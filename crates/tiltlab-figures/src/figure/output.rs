@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use super::Check;
+use super::check::Check;
+use super::number::fmt_f64;
 use crate::FigureError;
 
 /// What a generator produced.
@@ -126,16 +127,5 @@ impl Output {
     /// Adds a comparison with the thesis (built by one of [`Check`]'s constructors).
     pub fn check(&mut self, check: Check) {
         self.checks.push(check);
-    }
-}
-
-/// Formats a float for data files: shortest round-trip repr, `NaN`, `inf`, `-inf`.
-pub fn fmt_f64(v: f64) -> String {
-    if v.is_nan() {
-        "NaN".into()
-    } else if v.is_infinite() {
-        if v > 0.0 { "inf".into() } else { "-inf".into() }
-    } else {
-        format!("{v}")
     }
 }

@@ -4,7 +4,9 @@
 use std::path::Path;
 use std::time::Instant;
 
-use super::{Context, FigureSpec, Output, Store};
+use super::output::Output;
+use super::spec::{Context, FigureSpec};
+use super::store::Store;
 use crate::FigureError;
 
 /// Result of running one entry.

@@ -13,7 +13,7 @@
 //!    (Table 4.1: on p, v, δ and ω; the quaternion is rebuilt from the noisy δ) → [`Measurement`];
 //! 2. calls [`Controller::update`], which returns the *unsaturated* command u_cmd;
 //! 3. holds u = clamp(u_cmd, 0, ū) until t_{k+1} (zero-order hold);
-//! 4. evaluates the indexes of SPEC-NOTES at t_k on the **true** state:
+//! 4. evaluates the indexes of docs/decisions.md at t_k on the **true** state:
 //!    e_p = ‖p − p_r‖ (m), e_a = 2 arccos |q · q_r| (rad), u_n = ‖u‖ (Hz², applied input) and
 //!    u_e = max(0, maxᵢ (u_cmd,i − ūᵢ)) (Hz², from the unsaturated command);
 //! 5. checks the divergence envelope ([`Envelope`]); a run that leaves it stops and reports the

@@ -1,5 +1,5 @@
 //! The metric loss (5.52)–(5.53) of the [`MetricNetwork`] on a batch of [`MetricSample`]s,
-//! and its exact gradient (`contraction-notes.md` B1/B6, SPEC-NOTES).
+//! and its exact gradient (`docs/decisions.md` B1/B6, docs/decisions.md).
 //!
 //! # Loss
 //!
@@ -16,7 +16,7 @@
 //! worst case over the batch — and
 //!
 //! ```text
-//! 𝓛_𝒫 = Σᵢ wᵢ ln(1 + ReLU(μᵢ))        (5.53) as SPEC-NOTES reads it; default w = (1, 10, 10, 20) (code Z)
+//! 𝓛_𝒫 = Σᵢ wᵢ ln(1 + ReLU(μᵢ))        (5.53) as docs/decisions.md reads it; default w = (1, 10, 10, 20) (code Z)
 //! ```
 //!
 //! which is exactly 0 iff every condition holds (strictly or with equality) on every sample.
@@ -47,14 +47,14 @@
 use nalgebra::{DMatrix, SMatrix, SVector};
 use rayon::prelude::*;
 
-use super::{
+use super::network::{
     Condition, Constants, EVAL_CHUNK, MetricNetwork, assemble, assemble_dot, pullback,
     reference_rate, triangle_len,
 };
 use crate::ContractionError;
+use crate::metric::sym_eig;
 use crate::metric::symmetric_eigenvalues;
 use crate::nn::mlp::Tape;
-use crate::nn::sym_eig;
 use crate::system::{ControlAffine, reference_jacobian};
 
 /// One training sample of the metric loss with everything the system contributes,
