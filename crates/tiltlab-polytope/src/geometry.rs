@@ -326,6 +326,59 @@ pub(crate) fn cross(a: P3, b: P3) -> P3 {
     ]
 }
 
+/// `a − b` exactly, as the rounded difference and its error (Knuth's TwoSum).
+#[inline]
+fn two_diff(a: f64, b: f64) -> (f64, f64) {
+    let s = a - b;
+    let bb = s - a;
+    (s, (a - (s - bb)) - (b + bb))
+}
+
+/// `(b − a) × (c − a)` to ~1 ulp of the result (not of the products): the differences
+/// exactly (rounded part and error), the products of the rounded parts exactly (FMA), the
+/// rest of the terms (products with an error part, ~1e−16 of them) rounded, all summed with
+/// compensation. For a sliver triangle (two nearly antiparallel edges of length L, height
+/// h ≪ L) the plain product of rounded edges is off by ~1e−16 · L/h relative; this is not.
+pub(crate) fn cross_precise(a: P3, b: P3, c: P3) -> P3 {
+    let (mut u, mut ue, mut v, mut ve) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
+    for k in 0..3 {
+        (u[k], ue[k]) = two_diff(b[k], a[k]);
+        (v[k], ve[k]) = two_diff(c[k], a[k]);
+    }
+    // component i = u_j v_k − u_k v_j
+    let comp = |j: usize, k: usize| {
+        let p1 = u[j] * v[k];
+        let e1 = u[j].mul_add(v[k], -p1);
+        let p2 = u[k] * v[j];
+        let e2 = u[k].mul_add(v[j], -p2);
+        let terms = [
+            p1,
+            -p2,
+            e1,
+            -e2,
+            u[j] * ve[k],
+            ue[j] * v[k],
+            ue[j] * ve[k],
+            -(u[k] * ve[j]),
+            -(ue[k] * v[j]),
+            -(ue[k] * ve[j]),
+        ];
+        // Neumaier's compensated sum
+        let (mut sum, mut comp) = (0.0f64, 0.0f64);
+        for t in terms {
+            let s = sum + t;
+            comp += if sum.abs() >= t.abs() {
+                (sum - s) + t
+            } else {
+                (t - s) + sum
+            };
+            sum = s;
+        }
+        sum + comp
+    };
+    [comp(1, 2), comp(2, 0), comp(0, 1)]
+}
+
 /// `a · b`.
 #[inline]
 pub(crate) fn dot(a: P3, b: P3) -> f64 {
@@ -403,6 +456,45 @@ pub(crate) fn initial_simplex(p: &[P3], min_height: f64) -> Result<[u32; 4], usi
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `cross_precise` on a generic triangle is the plain product (to rounding), and on the
+    /// sliver of the `HullFailed` regression (a doubled zonotope edge's midpoint 3e−8 off the
+    /// segment of its ends, length 110) it puts all three vertices on the plane to the rounding
+    /// level, where the plain product of the two shortest edges leaves them ~1e−7 off.
+    #[test]
+    fn cross_precise_is_the_cross_product_and_exact_on_slivers() {
+        let (a, b, c) = ([0.3, -1.2, 2.5], [1.7, 0.4, -0.9], [-2.2, 3.1, 0.6]);
+        let (p, q) = (cross_precise(a, b, c), cross(sub(b, a), sub(c, a)));
+        for k in 0..3 {
+            assert!(
+                (p[k] - q[k]).abs() <= 1e-14 * norm2(q).sqrt(),
+                "{p:?} {q:?}"
+            );
+        }
+        let v = [
+            [-55.13510313919318, -31.83226661499633, -33.762730034583676],
+            [
+                2.097048331298279e-8,
+                3.6321942557361464e-8,
+                54.35516645882232,
+            ],
+            [-27.567551576109498, -15.916133259895522, 10.29621821211932],
+        ];
+        let spread = |n: P3| {
+            let len = norm2(n).sqrt();
+            let d: Vec<f64> = v.iter().map(|x| dot(n, *x) / len).collect();
+            let (lo, hi) = d
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+                    (l.min(x), h.max(x))
+                });
+            hi - lo
+        };
+        assert!(spread(cross_precise(v[0], v[1], v[2])) < 1e-12);
+        assert!(spread(cross_precise(v[1], v[2], v[0])) < 1e-12);
+        // (the plain product of the two shortest edges, as the kernel's plain planes)
+        assert!(spread(cross(sub(v[2], v[1]), sub(v[0], v[2]))) > 1e-9);
+    }
 
     /// The bucketed candidate search of `dedupe` gives the greedy rule over all points (the
     /// plain sorted sweep, `dedupe_sorted` on every point): clusters of equal x, exact and near

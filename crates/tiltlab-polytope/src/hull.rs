@@ -7,9 +7,11 @@
 //! point must satisfy each facet inequality within [`crate::polytope::GEOM_RTOL`] × scale, and the
 //! boundary must close up (a 2-manifold with V − E + F = 2). A hull that fails is retried:
 //! in-house → parry → parry on deterministically rotated copies of the points → brute-force
-//! supporting-plane enumeration (O(N⁴), N ≤ [`BRUTE_FORCE_MAX_POINTS`]); if all fail, at each of
-//! the [`MERGE_STEPS`], the caller gets [`PolytopeError::HullFailed`] — never a silently wrong
-//! volume.
+//! supporting-plane enumeration (O(N⁴), N ≤ [`BRUTE_FORCE_MAX_POINTS`]), at each of the
+//! [`MERGE_STEPS`]; if all fail, as a last resort (so no hull accepted before changes), the
+//! in-house kernel with compensated face planes at each merge step (sliver faces next to the
+//! midpoints of doubled zonotope edges, see `in_house_precise`); if that fails too, the caller
+//! gets [`PolytopeError::HullFailed`] — never a silently wrong volume.
 //!
 //! **The in-house hull** (`src/quickhull.rs`, Barber–Dobkin–Huhdanpaa Quickhull in `f64`):
 //! points closer than 1e−11 · scale to a face count as on it (coplanar and duplicate points add
@@ -84,6 +86,9 @@ pub enum HullRoute {
     ParryMesh,
     /// Brute-force supporting planes.
     BruteForce,
+    /// The in-house Quickhull with compensated face planes, validated: the last resort, only
+    /// where every route above was rejected at every merge step (see [`hull`]).
+    InHousePrecise,
     /// The triangulated in-house kernel of [`hull_volume`] (volume only, no facets), validated.
     Triangulated,
 }
@@ -93,8 +98,8 @@ pub enum HullRoute {
 pub struct HullInfo {
     /// Route that produced the returned polytope.
     pub route: HullRoute,
-    /// Number of attempts (in-house, parry, rotated parry; over all merge steps) rejected by
-    /// validation.
+    /// Number of attempts (in-house, parry, rotated parry; over all merge steps; the last
+    /// resort's passes) rejected by validation.
     pub rejected: usize,
     /// Largest violation (distance outside) of a rejected attempt, 0 if none (an attempt
     /// rejected before any point test, e.g. an inconsistent mesh, counts in `rejected` only;
@@ -262,26 +267,63 @@ fn in_house_with(
     scale: f64,
     tol: f64,
 ) -> Result<Polytope, Option<f64>> {
-    match in_house_pass(s, pts, scale, tol, false) {
-        Err(Some(first)) if first > tol => in_house_pass(s, pts, scale, tol, true)
+    in_house_passes(s, pts, scale, tol, false)
+}
+
+/// The last resort of [`hull`], tried only where every other attempt at every merge step was
+/// rejected (so no hull accepted before changes): [`in_house_with`] with every face plane of
+/// the kernel from a compensated cross product ([`QuickhullScratch::compute_precise`]),
+/// validated in full as every in-house hull.
+///
+/// Why: two nearly parallel generators of a zonotope (two rotors whose thrust directions differ
+/// by ~1e−9 rad: opposite rotors at a dihedral β ≈ 0, or a pair made so by overrides) put the
+/// midpoint of each doubled edge `a + g`, between `a` and `a + g + g′` (g ≈ g′), ~1e−10 · scale
+/// off the segment of its ends: far inside the validation tolerance but farther than the
+/// kernel's ε and edge-point tolerance, so it is a hull vertex, with a sliver triangle
+/// (height h ~1e−10 · scale, length L ~ scale/2) between the two facets of that edge. The
+/// plain plane of that sliver, a cross product of two nearly antiparallel edges, is off by
+/// ~1e−16 · L/h: its own vertices lie up to 4 × the validation tolerance off it, so the
+/// boundary check rejects the hull (and parry, its rotations and brute force fail on the same
+/// slivers). The compensated product gives the sliver its plane to the rounding level.
+fn in_house_precise(
+    s: &mut QuickhullScratch,
+    pts: &[Vector3<f64>],
+    scale: f64,
+    tol: f64,
+) -> Result<Polytope, Option<f64>> {
+    in_house_passes(s, pts, scale, tol, true)
+}
+
+/// [`in_house_with`] (`precise`: [`in_house_precise`]): the plain pass, then the fine one if
+/// an input point was outside.
+fn in_house_passes(
+    s: &mut QuickhullScratch,
+    pts: &[Vector3<f64>],
+    scale: f64,
+    tol: f64,
+    precise: bool,
+) -> Result<Polytope, Option<f64>> {
+    match in_house_pass(s, pts, scale, tol, precise, false) {
+        Err(Some(first)) if first > tol => in_house_pass(s, pts, scale, tol, precise, true)
             .map_err(|w| Some(w.map_or(first, |w| w.min(first)))),
         r => r,
     }
 }
 
-/// One pass of [`in_house_with`]: the kernel (`fine`: [`QuickhullScratch::compute_fine`]), then
-/// the builders.
+/// One pass of [`in_house_passes`]: the kernel (`fine`: [`QuickhullScratch::compute_fine`]'s ε;
+/// `precise`: [`QuickhullScratch::compute_precise`]'s planes), then the builders.
 fn in_house_pass(
     s: &mut QuickhullScratch,
     pts: &[Vector3<f64>],
     scale: f64,
     tol: f64,
+    precise: bool,
     fine: bool,
 ) -> Result<Polytope, Option<f64>> {
-    let shape = if fine {
-        s.compute_fine(pts)
-    } else {
-        s.compute(pts)
+    let shape = match (precise, fine) {
+        (false, false) => s.compute(pts),
+        (false, true) => s.compute_fine(pts),
+        (true, fine) => s.compute_precise(pts, fine),
     };
     match shape {
         Ok(Shape::Solid) => {}
@@ -439,6 +481,30 @@ fn hull_quickhull_with(
                 rejected += ATTEMPTS_PER_STEP;
                 last = Some(e);
             }
+        }
+    }
+    // Last resort, only where every attempt above was rejected at every merge step (so no hull
+    // accepted above changes): the in-house kernel with compensated face planes, validated in
+    // full (see `in_house_precise`).
+    for merge in MERGE_STEPS {
+        let (pts, scale, dim) = prepare(points, merge);
+        if dim < 3 {
+            continue; // (not reached: a flat set was taken by the attempt at this step)
+        }
+        match in_house_precise(s, &pts, scale, GEOM_RTOL * scale) {
+            Ok(p) => {
+                let info = HullInfo {
+                    route: HullRoute::InHousePrecise,
+                    rejected,
+                    worst_rejected_violation: match last {
+                        Some(PolytopeError::HullFailed { max_violation, .. }) => max_violation,
+                        _ => 0.0,
+                    },
+                    merge_rtol: merge,
+                };
+                return Ok((p, info));
+            }
+            Err(_) => rejected += 1,
         }
     }
     Err(last.unwrap_or(PolytopeError::HullFailed {

@@ -55,6 +55,12 @@
 //!   cone face (height h ≪ length L) folded by ε, i.e. its plane tilted by ~ε/h, with points L
 //!   away ~ε·L/h outside it (1.7e−8 · scale measured on near-flat zero-moment polytopes). The
 //!   hull route uses it only for a hull the plain kernel produced and the point test rejected.
+//! - [`QuickhullScratch::compute_precise`] runs it (either ε) with every face plane from a
+//!   compensated cross product ([`crate::geometry::cross_precise`]) instead of the plain one of
+//!   the two shortest edges, which is off by ~1e−16 · L/h on a sliver face of height h and
+//!   length L (the midpoint of a doubled zonotope edge ~1e−10 · scale off its segment left a
+//!   sliver whose own vertices were 2–4 × the validation tolerance off its plain plane). The
+//!   hull route uses it only as its last resort, after every other attempt was rejected.
 //!
 //! # Validation contract
 //! Nothing here is returned to users unvalidated. The caller ([`crate::hull`]) first takes the
@@ -90,7 +96,7 @@
 use nalgebra::Vector3;
 
 use crate::PolytopeError;
-use crate::geometry::{P3, cross, dot, initial_simplex, norm2, sub};
+use crate::geometry::{P3, cross, cross_precise, dot, initial_simplex, norm2, sub};
 use crate::polytope::build::BoundaryScratch;
 use crate::polytope::{Facet, Polytope};
 
@@ -261,6 +267,9 @@ pub(crate) struct QuickhullScratch {
     boundary: BoundaryScratch,
     /// Whether the last `compute` gave a solid (the outputs are valid).
     solid: bool,
+    /// Whether face planes are computed with [`cross_precise`] (the last `compute` was
+    /// [`Self::compute_precise`]).
+    precise: bool,
 }
 
 impl QuickhullScratch {
@@ -277,7 +286,7 @@ impl QuickhullScratch {
     /// [`QuickhullError::NonFinite`], [`QuickhullError::TooMany`], or
     /// [`QuickhullError::Topology`] when rounding defeats the tolerance-based predicates.
     pub(crate) fn compute(&mut self, points: &[Vector3<f64>]) -> Result<Shape, QuickhullError> {
-        self.compute_with(points, false)
+        self.compute_with(points, PLANE_RTOL)
     }
 
     /// [`Self::compute`] with the visibility tolerance ε lowered to [`FINE_PLANE_RTOL`] · scale
@@ -295,13 +304,34 @@ impl QuickhullScratch {
         &mut self,
         points: &[Vector3<f64>],
     ) -> Result<Shape, QuickhullError> {
-        self.compute_with(points, true)
+        self.compute_with(points, FINE_PLANE_RTOL)
     }
 
-    fn compute_with(
+    /// [`Self::compute`] (`fine`: [`Self::compute_fine`]) with every face plane computed from a
+    /// compensated cross product ([`cross_precise`]) instead of the plain one of the two shortest
+    /// edges: a sliver face (height h ≪ length L, e.g. next to the midpoint of a doubled
+    /// zonotope edge a little off the segment of its ends) gets its plane to the rounding of
+    /// the result, not ~1e−16 · L/h off (which left the sliver's own vertices more than the
+    /// validation tolerance off its plane). Slower; the hull route's last resort only.
+    ///
+    /// # Errors
+    /// As [`Self::compute`].
+    pub(crate) fn compute_precise(
         &mut self,
         points: &[Vector3<f64>],
         fine: bool,
+    ) -> Result<Shape, QuickhullError> {
+        self.precise = true;
+        let r = self.compute_with(points, if fine { FINE_PLANE_RTOL } else { PLANE_RTOL });
+        self.precise = false;
+        r
+    }
+
+    /// The kernel with visibility tolerance ε = `eps_rtol` · scale.
+    fn compute_with(
+        &mut self,
+        points: &[Vector3<f64>],
+        eps_rtol: f64,
     ) -> Result<Shape, QuickhullError> {
         self.solid = false;
         self.tris.clear();
@@ -367,7 +397,7 @@ impl QuickhullScratch {
             Ok(s) => s,
             Err(dim) => return Ok(Shape::Flat { dim }),
         };
-        let eps = if fine { FINE_PLANE_RTOL } else { PLANE_RTOL } * scale;
+        let eps = eps_rtol * scale;
         self.build_simplex(simplex)?;
         // initial outside sets
         for i in 0..n as u32 {
@@ -447,7 +477,11 @@ impl QuickhullScratch {
         } else {
             (ab, bc)
         };
-        let n = cross(e0, e1);
+        let n = if self.precise {
+            cross_precise(a, b, c)
+        } else {
+            cross(e0, e1)
+        };
         let len = norm2(n).sqrt();
         if len > 0.0 && len.is_finite() {
             let inv = 1.0 / len;

@@ -554,3 +554,76 @@ fn regression_f_b_flat_across_its_principal_plane() {
         }
     }
 }
+
+/// `HullFailed` on F𝒰 (strict hull-volume twin, an unpinned seed; the seed is committed): n = 6,
+/// α = 2.516, β = −7.7e−10, rotor 0's ū raised, rotor 4's cant 0. Rotors 2 and 5 have thrust
+/// directions ~1e−9 rad apart, so the subset sums hold doubled zonotope edges whose midpoints lie
+/// ~1.4e−10 · scale off the segment of their ends: hull vertices, each with a sliver triangle
+/// (height ~3e−8 N, length ~110 N) whose plain plane (cross product of two nearly antiparallel
+/// edges) had its own vertices 5e−7 N off it, 2 × the validation tolerance: the in-house hull
+/// failed its boundary check, parry, rotated parry and brute force (near-duplicate planes)
+/// failed too, at every merge step. The same on a plain hexarotor at β = 3.75e−9 (the case the
+/// property shrank it to: three such pairs, 27 points). The hull route's last resort is now the
+/// in-house kernel with compensated face planes, validated as every hull.
+#[test]
+fn regression_hull_failed_sliver_planes_of_near_parallel_generators() {
+    use tiltlab_polytope::zonotope::{
+        force_generators, subset_sums, unconstrained_polytope, unconstrained_polytope_hull,
+        unconstrained_volume, unconstrained_volume_hull,
+    };
+    let base = |alpha: f64, beta: f64| {
+        Platform::builder(6)
+            .cant(alpha)
+            .dihedral(beta)
+            .arm_length(0.13181890540318836)
+            .height(0.0)
+            .c_f(0.003635321101217723)
+            .c_tau(0.00016091826514631408)
+            .u_max(14951.957459993004)
+            .mass(9.910376963103596)
+            .gravity(tiltlab_testkit::G)
+            .spin_convention(SpinConvention::PrintedMatrix)
+    };
+    let found = base(2.515929905194596, -7.71609570136054e-10)
+        .rotor_override(
+            0,
+            RotorOverride {
+                u_max: Some(21884.88397963674),
+                ..RotorOverride::default()
+            },
+        )
+        .rotor_override(
+            4,
+            RotorOverride {
+                cant: Some(0.0),
+                ..RotorOverride::default()
+            },
+        )
+        .build()
+        .expect("valid platform");
+    let shrunk = base(2.0572466131519933, 3.750626135429638e-9)
+        .build()
+        .expect("valid platform");
+    for (what, p) in [("found", &found), ("shrunk", &shrunk)] {
+        let sums = subset_sums(&force_generators(p));
+        let formula = unconstrained_volume(p);
+        let (hull, info) = unconstrained_polytope_hull(p).expect("F𝒰 hull is built");
+        assert!(hull.is_solid(), "{what}: {hull:?}");
+        check_structure(what, &hull).unwrap();
+        check_contains(what, &hull, &sums, hull_slack(Some(&info), &hull)).unwrap();
+        let atol = volume_atol(&hull) + hull_slack(Some(&info), &hull) * hull.surface_area();
+        let dv = (hull.volume() - formula).abs();
+        assert!(dv <= 1e-9 * formula + atol, "{what}: {dv} ({info:?})");
+        let (v, _) = unconstrained_volume_hull(p).expect("V_F by the hull route");
+        assert!((v - formula).abs() <= 1e-9 * formula + atol, "{what}: {v}");
+        let exact = unconstrained_polytope(p).expect("F𝒰 exact is built");
+        assert!(
+            (exact.volume() - formula).abs() <= 1e-9 * formula + volume_atol(&exact),
+            "{what}"
+        );
+        for method in [Method::Exact, Method::Hull] {
+            let zm = zero_moment_polytope(p, method).expect("F_B is built");
+            check_structure(what, &zm.polytope).unwrap();
+        }
+    }
+}
