@@ -5,7 +5,7 @@
 //! [`figure`](crate::figure). Ids follow the thesis numbering (`fig-2-2`, `table-2-3`, `fig-a-1`, …). Every generator
 //! writes its data (CSV; JSON for scalars and located features) and a picture (SVG + PNG) into
 //! its own directory `<out>/<id>/`, and records notes and comparisons against the thesis's
-//! printed numbers in its [`Output`].
+//! printed numbers in its [`Output`](crate::figure::Output).
 
 use std::path::Path;
 

@@ -15,7 +15,7 @@
 //!
 //! Every curve is computed twice: by the closed forms of [`tiltlab_polytope::closed_form`]
 //! ((2.7), (2.11), Table 2.2's radii rules, (2.12)) and by the general polytope route (the
-//! zero-moment polytope of [`zero_moment_polytope`], its hover-plane section and its half-space
+//! zero-moment polytope of [`zero_moment_polytope`](tiltlab_polytope::zero_moment_polytope), its hover-plane section and its half-space
 //! clip — the same functions [`tiltlab_polytope::analyze`] uses; `analyze` itself also evaluates
 //! the Chapter 3 dome and tilt metrics, so the α sweeps call its parts and Table 2.3 calls it
 //! whole). α is sampled every 0.1° on Γ_α = [0°, 90°) (quick mode: every 1°).

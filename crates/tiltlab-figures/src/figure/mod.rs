@@ -3,7 +3,7 @@
 //! against the thesis) and how it is registered ([`FigureSpec`]).
 //!
 //! This module knows no chapter: the chapter modules import it, and only
-//! [`registry`](crate::registry) knows every chapter.
+//! [`registry`](mod@crate::registry) knows every chapter.
 
 mod check;
 mod number;

@@ -18,7 +18,7 @@ use crate::system::{ControlAffine, FD_STEP};
 pub const CONSTANT_FLOOR: f64 = 1e-3;
 
 /// Samples per forward pass when a loss is evaluated without gradient on a large set
-/// ([`metric_conditions`]); keeps the tapes small.
+/// ([`metric_conditions`](super::metric_conditions)); keeps the tapes small.
 pub const EVAL_CHUNK: usize = 1024;
 
 /// Number N = n(n+1)/2 of upper-triangle entries of an n×n matrix.
